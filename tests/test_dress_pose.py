@@ -145,6 +145,8 @@ def test_gravity_and_sleeve_options(test_body, rest_field, tube):
         Dressing(g, pats, test_body, rest_field, gravity=2.0)
     with pytest.raises(ValueError, match="k must be"):
         Dressing(g, pats, test_body, rest_field).pose(99)
+    with pytest.raises(ValueError, match="exact_pass"):
+        Dressing(g, pats, test_body, rest_field, exact_pass=True)
 
 
 def test_st_uses_the_packing(dressing):

@@ -88,23 +88,26 @@ def _closest_on_triangles(
     va = d3 * d6 - d5 * d4
     vb = d5 * d2 - d1 * d6
     vc = d1 * d4 - d3 * d2
-    conditions = [
-        (d1 <= 0) & (d2 <= 0),
-        (d3 >= 0) & (d4 <= d3),
-        (vc <= 0) & (d1 >= 0) & (d3 <= 0),
-        (d6 >= 0) & (d5 <= d6),
-        (vb <= 0) & (d2 >= 0) & (d6 <= 0),
-        (va <= 0) & (d4 - d3 >= 0) & (d5 - d6 >= 0),
-    ]
     with np.errstate(divide="ignore", invalid="ignore"):
         denom = va + vb + vc
-        t_bc = (d4 - d3) / ((d4 - d3) + (d5 - d6))
-        zero = np.zeros_like(d1)
-        one = np.ones_like(d1)
-        v = np.select(conditions, [zero, one, d1 / (d1 - d3), zero, zero, 1.0 - t_bc], vb / denom)
-        w = np.select(conditions, [zero, zero, zero, one, d2 / (d2 - d6), t_bc], vc / denom)
-    codes = [_VERT_A, _VERT_B, _EDGE_AB, _VERT_C, _EDGE_CA, _EDGE_BC]
-    feature = np.select(conditions, codes, _FACE).astype(np.int8)
+        v = vb / denom
+        w = vc / denom
+        feature = np.full(d1.shape, _FACE, np.int8)
+        # Ericson's regions in reverse order, so that the first one that holds wins.
+        e = (va <= 0) & (d4 - d3 >= 0) & (d5 - d6 >= 0)
+        t = (d4 - d3) / ((d4 - d3) + (d5 - d6))
+        v, w, feature[e] = np.where(e, 1.0 - t, v), np.where(e, t, w), _EDGE_BC
+        e = (vb <= 0) & (d2 >= 0) & (d6 <= 0)
+        v, w, feature[e] = np.where(e, 0.0, v), np.where(e, d2 / (d2 - d6), w), _EDGE_CA
+        e = (d6 >= 0) & (d5 <= d6)
+        v, w, feature[e] = np.where(e, 0.0, v), np.where(e, 1.0, w), _VERT_C
+        e = (vc <= 0) & (d1 >= 0) & (d3 <= 0)
+        v, w, feature[e] = np.where(e, d1 / (d1 - d3), v), np.where(e, 0.0, w), _EDGE_AB
+        e = (d3 >= 0) & (d4 <= d3)
+        v, w, feature[e] = np.where(e, 1.0, v), np.where(e, 0.0, w), _VERT_B
+        e = (d1 <= 0) & (d2 <= 0)
+        v, w, feature[e] = np.where(e, 0.0, v), np.where(e, 0.0, w), _VERT_A
+    zero = np.zeros_like(d1)
     bad = ~(np.isfinite(v) & np.isfinite(w))
     if bad.any():
         corners = np.stack([zero[bad], d1[bad] - 0.5 * aa[bad], d2[bad] - 0.5 * cc[bad]], axis=1)

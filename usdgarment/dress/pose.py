@@ -34,15 +34,22 @@ pose (Sec. 6.2):
    points move with nearly the same blended transform, so distances to the body are kept
    to first order; where the skinning bends strongly (elbow, knee creases) this is an
    approximation, which :func:`penetration` measures independently on the posed body.
-5. *Posed pass* (``posed_pass``): each refined vertex more than 1 mm below the tangent
-   plane of its nearest posed body vertex (within 8 cm) is moved out along that vertex
-   normal to the clearance (the displacements smoothed as in step 4; twice), the nearest
-   vertex from a k-d tree of the posed body points (built per pose, 3 ms; a 1.5 cm
-   distance-transform grid did the same in 48 ms). This catches deep creases that step 4
-   misses (a skirt between the thighs in a squat).
-
-6. *Exact pass* (``exact_pass``): whatever is still inside the posed body mesh goes to
-   its closest surface point plus the clearance (see the parameter).
+5. *Posed pass* (``posed_pass``), against the posed body mesh itself (UsdSkel's points),
+   for what the inverse skinning of step 4 misses in creases: a k-d tree of the posed
+   body vertices (built per pose, 1.5 ms) screens the refined vertices (those less than
+   5 mm above the tangent plane of their nearest body vertex); each of those gets its
+   exact local signed distance (closest point on the one-rings of its two nearest body
+   vertices, angle-weighted pseudonormal sign: :class:`_PosedSurface`), and those inside
+   go out along the pseudonormal to the clearance (the displacements smoothed as in
+   step 4), then up to three rounds on what moved, straight to the closest point plus
+   the clearance.
+6. *Exact pass* (``exact_pass``): the local sign of step 5 is exact on a closed manifold
+   body that does not intersect itself. A posed body does intersect itself (the calf
+   inside the thigh in a squat, the forearm in the upper arm at a bent elbow), and there
+   the nearest sheet can be one inside another part; step 5 sees it when the two
+   one-rings disagree. Then (``"auto"``), or always (``"always"``), every vertex is
+   signed by libigl's fast winding number and whatever is inside goes to its closest
+   surface point (AABB tree) plus the clearance.
 
 Set-up cost: skin-weight transfer for control points and refined vertices (exact closest
 triangles, each part's garment from its own body triangles: ``BodyPart.skin_faces``).
@@ -55,16 +62,17 @@ from __future__ import annotations
 
 import logging
 from collections.abc import Sequence
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 import scipy.sparse as sp
 from numpy.typing import NDArray
 from scipy import ndimage
-from scipy.spatial import cKDTree
 
 from usdgarment.body.body import Body
 from usdgarment.body.distance_field import DistanceField
 from usdgarment.body.skinning import transfer_weights
+from usdgarment.dress._posed_surface import _PosedSurface
 from usdgarment.dress.body_parts import BodyPart, body_parts
 from usdgarment.dress.control_mesh import ControlGrid, fit_control_mesh
 from usdgarment.dress.to_3d import lift_control_grid
@@ -80,6 +88,16 @@ __all__ = ["Dressing"]
 _SEAM_REACH = 3.0  # times the attach tolerance, for border vertices sewn to that panel
 
 log = logging.getLogger(__name__)
+
+_WORKER: ThreadPoolExecutor | None = None
+
+
+def _worker() -> ThreadPoolExecutor:
+    """One worker thread for the per-pose body structures (steps 5-6), made on first use."""
+    global _WORKER
+    if _WORKER is None:
+        _WORKER = ThreadPoolExecutor(max_workers=1, thread_name_prefix="usdgarment-pose")
+    return _WORKER
 
 
 def _weight_matrix(idx: NDArray, w: NDArray, n_joints: int) -> sp.csr_matrix:
@@ -130,15 +148,13 @@ class Dressing:
     smooth_push : in step 4, replace the per-vertex push-out displacements by their smooth
         envelope over the panel grid (then push the residual), so pushed regions stay
         smooth instead of faceted.
-    exact_pass : run step 6: every refined vertex still inside the posed body (UsdSkel's
-        points, libigl's fast winding number) is moved to its closest surface point (AABB
-        tree) plus the clearance, re-checked up to three times (a point between a thigh
-        and the belly in a squat may land inside the other part first). It costs about
-        0.08 s of the 0.13 s per pose of the shirt (13k vertices, 27k body triangles).
-    posed_pass : run step 5 (against the posed body's nearest vertex and its normal, for
-        what the inverse skinning of step 4 misses in deep creases, e.g. a skirt in a
-        squat). It needs one closed body surface: on a union of overlapping meshes (the
-        capsule test body) hidden inner vertices would push points out wrongly.
+    posed_pass : run step 5 (needs one closed body surface: on a union of overlapping
+        meshes, such as the capsule test body, hidden inner sheets would push points
+        out wrongly).
+    exact_pass : step 6: ``"auto"`` (default) when step 5 finds the posed body
+        intersecting itself near the garment, or always when ``posed_pass`` is off;
+        ``"always"``; ``"never"``. It costs about 60 ms per pose for the shirt (libigl's
+        winding-number octree and AABB tree of the posed body, built per pose).
 
     Attributes
     ----------
@@ -171,7 +187,7 @@ class Dressing:
         weld_tol: float = 1.0,
         posed_pass: bool = True,
         smooth_push: bool = True,
-        exact_pass: bool = True,
+        exact_pass: str = "auto",
     ):
         if len(patterns) == 0:
             raise ValueError("patterns is empty")
@@ -189,11 +205,14 @@ class Dressing:
         self.body = body
         self.field = field
         self.clearance = float(clearance)
-        self._posed_range = 8.0
+        self._posed_reach = 4.0
+        self._posed_screen = 0.3
         self._posed_tol = 0.1
         self.posed_pass = bool(posed_pass)
         self.smooth_push = bool(smooth_push)
-        self.exact_pass = bool(exact_pass)
+        if exact_pass not in ("auto", "always", "never"):
+            raise ValueError(f"exact_pass must be 'auto', 'always' or 'never', got {exact_pass!r}")
+        self.exact_pass = exact_pass
         self.patterns = tuple(patterns)
         self.parts = tuple(parts) if parts is not None else body_parts(garment, body)
         self.grids: tuple[ControlGrid, ...] = fit_control_mesh(self.patterns, self.parts, lam)
@@ -242,9 +261,10 @@ class Dressing:
         J = len(body.joint_names)
         self._c_W = _weight_matrix(self._c_idx, self._c_w, J)
         self._v_W = _weight_matrix(self._v_idx, self._v_w, J)
-        # Step 5's lookup structures of the last pose asked for (built per pose, kept for
-        # one: a shot of thousands of frames must not hold one per frame).
-        self._trees: dict[int, tuple] = {}
+        # Steps 5-6: the body's topology once; its posed points, normals and k-d tree for
+        # the last pose asked for (a shot of thousands of frames must not hold one each).
+        self._surface = _PosedSurface(body.faces, len(body.points)) if posed_pass else None
+        self._surface_pose = -1
         log.info(
             "dressing: %d panels, %d control points, %d fold vertices, %d faces",
             len(self.patterns),
@@ -432,19 +452,30 @@ class Dressing:
         return T[int(k)]
 
     def pose(self, k: int) -> NDArray[np.float64]:
-        """Folds mesh points for pose index k (time ``body.times[k]``), Sec. 6.2 steps 1-4.
+        """Folds mesh points for pose index k (time ``body.times[k]``), Sec. 6.2 steps 1-6.
+
+        The vertices' blended skinning transforms, the posed body's k-d tree and the
+        nearest body vertices of the refined vertices are computed on a worker thread
+        while steps 1-4 run (numpy and scipy release the GIL there); the result does not
+        depend on the timing. Not thread-safe: one Dressing poses one frame at a time.
 
         Returns
         -------
         (NV,3) float64, cm; triangles in :attr:`faces`.
         """
         M = self._transforms(k)
+        k = int(k)
+        frames = _worker().submit(self._vertex_frames, M)
+        if self.posed_pass:
+            _worker().submit(self._posed_surface, k)
         V = self._evaluate(self.control_points(k))
-        A = _blend(self._v_W, M)
-        L, t = A[:, :3], A[:, 3]
-        q = np.einsum("nj,nji->ni", V - t, _inv3(L))
+        if self.posed_pass:
+            near = _worker().submit(self._nearest_body_vertex, V.copy())
+        L, t, Linv = frames.result()
+        q = np.einsum("nj,nji->ni", V - t, Linv)
         d = self.field.sample(q)
         hit = np.flatnonzero(d < self.clearance)
+        moved = hit[:0]
         if len(hit):
             # One step along the field gradient at the vertex's rest place (precomputed),
             # smoothed, then the exact push-out for what is still short of the clearance.
@@ -459,15 +490,32 @@ class Dressing:
             if len(short):
                 q2[short] = self.field.push_out(q2[short], self.clearance)
             V[moved] += np.einsum("nj,nji->ni", q2 - q[moved], L[moved])
+        overlaps = True
         if self.posed_pass:
-            V = self._posed_pass(V, int(k))
-        return self._exact_pass(V, int(k)) if self.exact_pass else V
+            dist, j = near.result()
+            V, overlaps = self._posed_pass(V, k, dist, j, moved)
+        if self.exact_pass == "always" or (self.exact_pass == "auto" and overlaps):
+            V = self._exact_pass(V, k)
+        return V
+
+    def _vertex_frames(self, M):
+        """Each refined vertex's blended skinning transform: linear part, translation and
+        the linear part's inverse (step 4)."""
+        A = _blend(self._v_W, M)
+        L = A[:, :3]
+        return L, A[:, 3], _inv3(L)
+
+    def _nearest_body_vertex(self, P):
+        """(n,2) distances to and indices of the two nearest posed body vertices within
+        the reach (inf and n beyond it), for the pose last given to :meth:`_posed_surface`."""
+        return self._surface.tree.query(P, k=2, distance_upper_bound=self._posed_reach)
 
     def _exact_pass(self, V, k):
-        """Step 6: out of the posed body mesh itself (Sec. 6.2: "we check and move both the
-        control points and the vertices output by the refined buckling mesh"): every vertex
-        inside (winding number >= 1/2) goes to its closest body point plus the clearance;
-        up to three rounds, on the vertices just moved, with at most one AABB tree per pose."""
+        """Optional global check (``exact_pass``): every vertex inside the posed body mesh
+        by libigl's fast winding number goes to its closest body point (AABB tree) plus
+        the clearance; up to three rounds, on the vertices just moved. Right for any
+        closed meshes, unions of overlapping ones included, at about 60 ms per pose for
+        the shirt (two trees built per pose)."""
         import igl
 
         B = np.ascontiguousarray(self.body.posed_points[k], dtype=np.float64)
@@ -510,41 +558,52 @@ class Dressing:
             out[s] = Gs.reshape(-1, 3)
         return out
 
-    def _posed_pass(self, V, k):
-        """Step 5: vertices more than ``_posed_tol`` below the tangent plane of their nearest
-        posed body vertex go out along its normal to the clearance (smoothed, twice)."""
-        B, N, tree = self._posed_body(k)
-        idx = np.arange(len(V))  # the second round asks again only what the first moved
-        for it in range(2):
-            dist, j = tree.query(V[idx], distance_upper_bound=self._posed_range)
-            ok = np.flatnonzero(np.isfinite(dist))
-            rows, j = idx[ok], j[ok]
-            s = np.einsum("ij,ij->i", V[rows] - B[j], N[j])
-            bad = s < -self._posed_tol
-            rows, j, s = rows[bad], j[bad], s[bad]
-            if len(rows) == 0:
+    def _posed_pass(self, V, k, dist, j, moved):
+        """Step 5 (see the module docstring), given each vertex's two nearest posed body
+        vertices (:meth:`_nearest_body_vertex`) found before step 4 moved the vertices
+        ``moved`` (those are asked again if they pass the screen). Returns the moved V and
+        whether the posed body was seen intersecting itself near the garment."""
+        S = self._posed_surface(k)
+        B, Nv = S.points, S.vertex_normals
+        j1 = np.minimum(j[:, 0], len(B) - 1)
+        s = np.einsum("ij,ij->i", V - B[j1], Nv[j1])
+        idx = np.flatnonzero(np.isfinite(dist[:, 0]) & (s < self._posed_screen))
+        nearest = j[idx]
+        fresh = np.flatnonzero(np.isin(idx, moved))
+        if len(fresh):
+            nearest[fresh] = self._nearest_body_vertex(V[idx[fresh]])[1]
+        overlaps = False
+        for it in range(4):
+            if len(idx) == 0:
                 break
-            D = np.zeros_like(V)
-            D[rows] = (self.clearance - s)[:, None] * N[j]
-            if self.smooth_push and it == 0:
+            d, C, N = S.signed_distance(V[idx], k=2, nearest=nearest)
+            overlaps |= S.conflicts > 0
+            bad = d < (-self._posed_tol if it == 0 else 0.0)
+            if not bad.any():
+                break
+            rows = idx[bad]
+            target = C[bad] + self.clearance * N[bad]
+            if it == 0 and self.smooth_push:
+                D = np.zeros_like(V)
+                D[rows] = target - V[rows]
                 D = self._smooth_displacement(D)
-            V += D
-            idx = np.flatnonzero(np.any(D != 0.0, axis=1))
-        return V
+                V += D
+                # Again: what was inside, and what the smoothing moved near the body.
+                m = np.flatnonzero(np.any(D != 0.0, axis=1))
+                sm = np.einsum("ij,ij->i", V[m] - B[j1[m]], Nv[j1[m]])
+                idx = np.union1d(rows, m[sm < self._posed_screen])
+            else:
+                V[rows] = target
+                idx = rows
+            nearest = None
+        return V, overlaps
 
-    def _posed_body(self, k):
-        """Per pose: the posed body points, their vertex normals and a k-d tree of them."""
-        if k not in self._trees:
-            self._trees.clear()
-            B = self.body.posed_points[k]
-            F = self.body.faces
-            n = np.cross(B[F[:, 1]] - B[F[:, 0]], B[F[:, 2]] - B[F[:, 0]])
-            N = np.zeros_like(B)
-            for c in range(3):
-                np.add.at(N, F[:, c], n)
-            N /= np.maximum(np.linalg.norm(N, axis=1, keepdims=True), 1e-12)
-            self._trees[k] = (B, N, cKDTree(B))
-        return self._trees[k]
+    def _posed_surface(self, k):
+        """The posed body of pose k (points, normals, k-d tree), kept for the last pose."""
+        if self._surface_pose != k:
+            self._surface.set_points(self.body.posed_points[k])
+            self._surface_pose = k
+        return self._surface
 
     def st(self, packing: Packing) -> NDArray[np.float64]:
         """(NV,2) packed texture coordinates per vertex: the patterns' st map (same affine

@@ -100,6 +100,13 @@ def _norm(x: NDArray) -> NDArray:
     return np.sqrt(np.einsum("...k,...k->...", x, x))
 
 
+def _cross(a: NDArray, b: NDArray) -> NDArray:
+    """np.cross over the last axis (of length 3), without its axis bookkeeping."""
+    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
+    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
+    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
+
+
 def _unit(x: NDArray, fallback: NDArray) -> NDArray:
     n = _norm(x)[..., None]
     bad = n < _EPS
@@ -448,12 +455,12 @@ class BucklingMesh:
     def _control_normals_raw(self, P):
         du = P[:, self._jp] - P[:, self._jm]
         dv = P[self._ip] - P[self._im]
-        return np.cross(du, dv)
+        return _cross(du, dv)
 
     def _grid_normals_raw(self, Ps):
         du = Ps[:, self._Jp] - Ps[:, self._Jm]
         dv = Ps[self._Ip] - Ps[self._Im]
-        return np.cross(du, dv)
+        return _cross(du, dv)
 
     def _tension(self, d, d0):
         return np.clip(self.tension_gain * (d / d0 - 1.0), -0.5, 1.0)
@@ -479,17 +486,19 @@ class BucklingMesh:
         )
 
     def _smooth(self, G):
+        # Padding an open border by linear extrapolation (2 g0 - g1) makes the filter
+        # return the border value itself, so the border rows / columns are kept as they are.
         out = G
         for _ in range(self.smoothing_passes):
-            pad = np.concatenate([2 * out[:1] - out[1:2], out, 2 * out[-1:] - out[-2:-1]], 0)
-            out = 0.25 * pad[:-2] + 0.5 * pad[1:-1] + 0.25 * pad[2:]
+            nxt = out.copy()
+            nxt[1:-1] = 0.25 * (out[:-2] + out[2:]) + 0.5 * out[1:-1]
+            out = nxt
             if self.periodic:
-                out = 0.25 * np.roll(out, 1, 1) + 0.5 * out + 0.25 * np.roll(out, -1, 1)
+                out = 0.25 * (np.roll(out, 1, 1) + np.roll(out, -1, 1)) + 0.5 * out
             else:
-                pad = np.concatenate(
-                    [2 * out[:, :1] - out[:, 1:2], out, 2 * out[:, -1:] - out[:, -2:-1]], 1
-                )
-                out = 0.25 * pad[:, :-2] + 0.5 * pad[:, 1:-1] + 0.25 * pad[:, 2:]
+                nxt = out.copy()
+                nxt[:, 1:-1] = 0.25 * (out[:, :-2] + out[:, 2:]) + 0.5 * out[:, 1:-1]
+                out = nxt
         return out
 
     def _gain(self, Vraw, base, D):
@@ -596,7 +605,7 @@ class BucklingMesh:
         Np = Nc.reshape(-1, 3)[nd[5]]
         nU, nV = _norm(U), _norm(V)
         Uh = U / np.maximum(nU, _EPS)[:, None]
-        Vp = np.cross(Np, Uh)
+        Vp = _cross(Np, Uh)
         theta = np.arctan2(np.einsum("pk,pk->p", V, Uh), np.einsum("pk,pk->p", V, Vp))
         dA_vec = Pf[nd[3]] - Pf[nd[7]]
         dB_vec = Pf[nd[1]] - Pf[nd[9]]
@@ -607,8 +616,8 @@ class BucklingMesh:
         ratio = np.sqrt(np.maximum(ratio, 1.0))
         spacing = np.where(
             theta > 0,
-            _norm(np.cross(dA_vec, Pf[nd[9]] - Pf[nd[7]])) / np.maximum(dA, _EPS),
-            _norm(np.cross(dB_vec, Pf[nd[7]] - Pf[nd[9]])) / np.maximum(dB, _EPS),
+            _norm(_cross(dA_vec, Pf[nd[9]] - Pf[nd[7]])) / np.maximum(dA, _EPS),
+            _norm(_cross(dB_vec, Pf[nd[7]] - Pf[nd[9]])) / np.maximum(dB, _EPS),
         )
         m = np.interp(ratio, _RATIO_TABLE, _M_TABLE)
         h = np.where(ok, m * spacing / np.pi, 0.0)

@@ -1,0 +1,90 @@
+"""The local signed distance of steps 5-6 (usdgarment/dress/_posed_surface.py) against
+libigl's exact distance and winding-number sign."""
+
+import igl
+import numpy as np
+import pytest
+import trimesh
+
+from usdgarment.dress._posed_surface import _PosedSurface
+
+
+def _exact(P, V, F):
+    d2, _, C = igl.point_mesh_squared_distance(P, V, F)
+    inside = igl.fast_winding_number(V, F, P) >= 0.5
+    return np.where(inside, -1.0, 1.0) * np.sqrt(d2), C
+
+
+@pytest.fixture(scope="module")
+def sphere():
+    m = trimesh.creation.icosphere(subdivisions=3, radius=10.0)
+    return np.asarray(m.vertices, float), np.asarray(m.faces, np.int64)
+
+
+def test_signed_distance_is_exact_near_a_closed_mesh(sphere):
+    V, F = sphere
+    S = _PosedSurface(F, len(V))
+    S.set_points(V)
+    rng = np.random.default_rng(2)
+    u = rng.normal(size=(3000, 3))
+    u /= np.linalg.norm(u, axis=1, keepdims=True)
+    P = u * rng.uniform(8.0, 12.0, size=(3000, 1))
+    d, C, N = S.signed_distance(P, k=2)
+    ref, Cref = _exact(P, V, F)
+    assert np.allclose(d, ref, atol=1e-9)
+    assert np.allclose(C, Cref, atol=1e-9)
+    assert np.allclose(np.linalg.norm(N, axis=1), 1.0)
+    assert np.all(np.einsum("ij,ij->i", N, u) > 0.9)  # outward
+    assert S.conflicts == 0
+
+
+def test_points_beyond_reach_are_not_searched(sphere):
+    V, F = sphere
+    S = _PosedSurface(F, len(V))
+    S.set_points(V)
+    d, C, _ = S.signed_distance(np.array([[0.0, 0.0, 30.0], [0.0, 0.0, 10.5]]), reach=3.0)
+    assert np.isinf(d[0]) and np.isnan(C[0]).all()
+    assert d[1] == pytest.approx(_exact(np.array([[0.0, 0.0, 10.5]]), V, F)[0][0])
+
+
+def test_self_intersection_is_seen(sphere):
+    """Two overlapping spheres as one mesh (a posed body that intersects itself). Near the
+    circle where the sheets cross, the two nearest vertices lie on different spheres:
+    the points some one-ring puts inside are inside (winding number), and the
+    disagreement is counted, which is what sends a pose to the exact pass. (Deep in the
+    overlap, with both nearest vertices on the inner sheet, the local sign can be wrong
+    without a conflict; the garment reaches such places only by crossing the circle.)"""
+    V, F = sphere
+    V2 = np.concatenate([V, V + [15.0, 0.0, 0.0]])
+    F2 = np.concatenate([F, F + len(V)])
+    S = _PosedSurface(F2, len(V2))
+    S.set_points(V2)
+    # The spheres cross on the circle x = 7.5, radius sqrt(100 - 7.5^2) in the y-z plane.
+    rng = np.random.default_rng(3)
+    t = rng.uniform(0, 2 * np.pi, 2000)
+    r = np.sqrt(100 - 7.5**2)
+    P = np.stack([np.full_like(t, 7.5), r * np.cos(t), r * np.sin(t)], 1)
+    P += rng.uniform(-1.0, 1.0, P.shape)
+    d, C, _ = S.signed_distance(P, k=2)
+    ref, _ = _exact(P, V2, F2)
+    assert S.conflicts > 20
+    assert np.all(ref[d < 0] < 1e-9)  # no point outside called inside
+    # The only misses are inside points whose closest sheet is an inner one (the part
+    # of one sphere inside the other).
+    Cm = C[(d > 0) & (ref < 0)]
+    assert len(Cm) and np.all(np.linalg.norm(Cm, axis=1) < 10.0 + 1e-6)
+    assert np.all(np.linalg.norm(Cm - [15.0, 0.0, 0.0], axis=1) < 10.0 + 1e-6)
+    # Away from the crossing there is nothing to see.
+    far = np.array([[20.0, 0.0, 10.5], [-10.5, 0.0, 0.0]])
+    S.signed_distance(far, k=2)
+    assert S.conflicts == 0
+
+
+def test_set_points_follows_the_pose(sphere):
+    V, F = sphere
+    S = _PosedSurface(F, len(V))
+    S.set_points(V)
+    S.set_points(V * 0.5 + [1.0, 2.0, 3.0])
+    d, _, _ = S.signed_distance(np.array([[1.0, 2.0, 8.5]]))
+    ref, _ = _exact(np.array([[1.0, 2.0, 8.5]]), V * 0.5 + [1.0, 2.0, 3.0], F)
+    assert d[0] == pytest.approx(ref[0])

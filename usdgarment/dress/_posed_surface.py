@@ -1,0 +1,186 @@
+"""Signed distance to the posed body near its surface, without a per-pose tree of triangles.
+
+Per pose :class:`_PosedSurface` builds only a k-d tree of the posed body *vertices* (1.5
+ms for the mannequin's 13k points); the signed distance of a query point is then taken to
+the triangles around its ``k`` nearest vertices (their one-rings): the exact closest point
+on those triangles (Ericson, *Real-Time Collision Detection*, 5.1.5; the distance field's
+kernel) and the sign of the angle-weighted pseudonormal of the closest feature (face,
+edge or vertex; Baerentzen and Aanaes 2005), which is exact on a closed manifold mesh
+when the closest triangle is among them. Where the posed body intersects itself (a calf
+inside the thigh in a squat) the closest sheet may be one inside another part: the sign
+is then *inside* when any of the ``k`` one-rings says so, and the disagreement is
+counted (:attr:`_PosedSurface.conflicts`) so that the caller can fall back to a global
+winding number. The set-up is topology only (vertex one-rings, the face across each
+edge), built once from the rest mesh.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+from numpy.typing import NDArray
+from scipy.spatial import cKDTree
+
+from usdgarment.body.distance_field import (
+    _EDGE_AB,
+    _EDGE_BC,
+    _EDGE_CA,
+    _VERT_A,
+    _VERT_C,
+    _closest_on_triangles,
+    _triangle_constants,
+)
+
+# A point is a conflict (self-intersection seen) when one one-ring puts it more than this
+# inside and another more than this outside; on the surface itself both are ~0 (noise).
+_CONFLICT_CM = 0.05
+
+
+class _PosedSurface:
+    """Topology of a closed triangle mesh, posed per call of :meth:`set_points`."""
+
+    def __init__(self, faces: NDArray[np.int64], n_points: int):
+        F = np.asarray(faces, dtype=np.int64)
+        self.faces = F
+        m = len(F)
+        # Vertex one-rings, padded with the ring's first face.
+        vtx = F.ravel()
+        order = np.argsort(vtx, kind="stable")
+        counts = np.bincount(vtx, minlength=n_points)
+        deg = int(counts.max())
+        start = np.concatenate([[0], np.cumsum(counts)[:-1]])
+        slot = np.arange(len(vtx)) - np.repeat(start, counts)
+        ring = np.empty((n_points, deg), np.int64)
+        ring[:] = (order // 3)[start][:, None] if m else 0
+        ring[vtx[order], slot] = order // 3
+        self.ring = ring
+        # The face across each edge (a, b) = (F[f, c], F[f, c + 1]).
+        a = F.ravel()
+        b = F[:, [1, 2, 0]].ravel()
+        key = np.minimum(a, b) * n_points + np.maximum(a, b)
+        srt = np.argsort(key, kind="stable")
+        ks = key[srt]
+        across = np.arange(3 * m)  # a border edge is its own neighbour
+        pair = np.flatnonzero(ks[1:] == ks[:-1])
+        across[srt[pair]] = srt[pair + 1]
+        across[srt[pair + 1]] = srt[pair]
+        self.across = (across // 3).reshape(m, 3)
+        self._incidence = sp.csr_matrix(
+            (np.ones(3 * m), (F.ravel(), np.repeat(np.arange(m), 3))), shape=(n_points, m)
+        )
+        self._corners = tuple(np.ascontiguousarray(F[:, c]) for c in range(3))
+        self.points = None
+        self.conflicts = 0
+        self.tree = None
+        self.normals = None
+
+    def set_points(self, points: NDArray[np.float64]) -> None:
+        """Pose the mesh: its points (cm), their k-d tree, the triangles' constants for
+        the closest-point search, unit face normals and (area-weighted) unit vertex
+        normals."""
+        B = np.ascontiguousarray(points, dtype=np.float64)
+        K = _triangle_constants(B, self.faces)
+        n = np.cross(K[:, 3:6], K[:, 6:9])
+        self.K = K
+        self.normals = n / np.maximum(np.sqrt(np.einsum("ij,ij->i", n, n)), 1e-300)[:, None]
+        vn = self._incidence @ n
+        norm = np.maximum(np.sqrt(np.einsum("ij,ij->i", vn, vn)), 1e-300)
+        self.vertex_normals = vn / norm[:, None]
+        self.points = B
+        # Unbalanced, uncompacted: half the build time, queries as fast here.
+        self.tree = cKDTree(B, balanced_tree=False, compact_nodes=False)
+
+    def _pseudonormal(self, f, feature):
+        """Angle-weighted pseudonormal of the closest ``feature`` (distance_field codes)
+        of faces ``f``."""
+        N = self.normals
+        out = N[f].copy()
+        # Edge: the two faces' normals.
+        e = np.flatnonzero(feature >= _EDGE_AB)
+        if len(e):
+            slot = np.select(
+                [feature[e] == _EDGE_AB, feature[e] == _EDGE_BC, feature[e] == _EDGE_CA], [0, 1, 2]
+            )
+            out[e] += N[self.across[f[e], slot]]
+        # Vertex: all faces of its ring, weighted by their angle at it.
+        v = np.flatnonzero((feature >= _VERT_A) & (feature <= _VERT_C))
+        if len(v):
+            vid = self.faces[f[v], feature[v] - _VERT_A]
+            rf = self.ring[vid]  # (k, deg) with repeats of the first face as padding
+            first = np.concatenate([np.ones((len(v), 1), bool), rf[:, 1:] != rf[:, :1]], 1)
+            B, Ff = self.points, self.faces[rf]
+            at = np.argmax(Ff == vid[:, None, None], axis=2)
+            p0 = B[vid][:, None]
+            p1 = B[np.take_along_axis(Ff, ((at + 1) % 3)[..., None], 2)[..., 0]]
+            p2 = B[np.take_along_axis(Ff, ((at + 2) % 3)[..., None], 2)[..., 0]]
+            e1, e2 = p1 - p0, p2 - p0
+            ang = np.arctan2(
+                np.linalg.norm(np.cross(e1, e2), axis=2), np.einsum("...k,...k->...", e1, e2)
+            )
+            out[v] = np.einsum("kd,kdc->kc", ang * first, N[rf])
+        return out
+
+    def signed_distance(
+        self,
+        P: NDArray[np.float64],
+        *,
+        k: int = 2,
+        reach: float = np.inf,
+        nearest: NDArray[np.int64] | None = None,
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+        """Signed distance (cm, negative inside), closest points and unit outward normals.
+
+        Only the one-rings of the ``k`` nearest posed vertices are searched; points with
+        no vertex within ``reach`` cm get ``inf`` (and NaN closest points and normals).
+        ``nearest``: those (n, k) vertex indices when known (``len(points)`` = none).
+        Sets :attr:`conflicts`: how many points one one-ring puts clearly (0.5 mm) inside
+        and another clearly outside, the sign that the posed mesh intersects itself there.
+        """
+        self.conflicts = 0
+        P = np.asarray(P, dtype=np.float64).reshape(-1, 3)
+        n = len(P)
+        d = np.full(n, np.inf)
+        Cl = np.full((n, 3), np.nan)
+        Nr = np.full((n, 3), np.nan)
+        if n == 0:
+            return d, Cl, Nr
+        if nearest is None:
+            _, j = self.tree.query(P, k=k, distance_upper_bound=reach)
+        else:
+            j = nearest
+        j = np.asarray(j).reshape(n, k)
+        nv = len(self.points)
+        near = np.flatnonzero(j[:, 0] < nv)
+        if len(near) == 0:
+            return d, Cl, Nr
+        j = j[near]
+        valid = j < nv
+        j = np.where(valid, j, j[:, :1])
+        m, deg = len(near), self.ring.shape[1]
+        f = self.ring[j].reshape(m, k * deg)
+        Q = P[near]
+        v, w, feature, dist2 = _closest_on_triangles(
+            np.repeat(Q, k * deg, axis=0), f.ravel(), self.K
+        )
+        v, w, feature, dist2 = (x.reshape(m, k * deg) for x in (v, w, feature, dist2))
+        # Per one-ring: its closest triangle and the sign of the pseudonormal there.
+        best = np.argmin(dist2.reshape(m, k, deg), axis=2) + np.arange(k) * deg  # (m, k)
+        rows = np.arange(m)[:, None]
+        fb, vb, wb = f[rows, best], v[rows, best], w[rows, best]
+        Kb = self.K[fb]
+        X = Kb[..., 0:3] + vb[..., None] * Kb[..., 3:6] + wb[..., None] * Kb[..., 6:9]
+        pn = self._pseudonormal(fb.ravel(), feature[rows, best].ravel()).reshape(m, k, 3)
+        side = np.einsum("nkc,nkc->nk", Q[:, None] - X, pn)
+        dk = np.sqrt(dist2[rows, best])
+        inside = np.any((side < 0) & valid, axis=1)
+        clear = _CONFLICT_CM
+        conflict = np.any((side < -clear) & valid, axis=1) & np.any((side > clear) & valid, 1)
+        self.conflicts = int(np.count_nonzero(conflict))
+        # The closest of all; inside where any ring says so (self-intersections).
+        kb = np.argmin(np.where(valid, dk, np.inf), axis=1)
+        r = np.arange(m)
+        d[near] = np.where(inside, -1.0, 1.0) * dk[r, kb]
+        Cl[near] = X[r, kb]
+        nrm = pn[r, kb]
+        Nr[near] = nrm / np.maximum(np.linalg.norm(nrm, axis=1, keepdims=True), 1e-300)
+        return d, Cl, Nr
