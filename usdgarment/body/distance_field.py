@@ -16,6 +16,8 @@ from numpy.typing import ArrayLike, NDArray
 from scipy import ndimage
 from scipy.spatial import cKDTree
 
+from usdgarment._threads import split_rows
+
 logger = logging.getLogger(__name__)
 
 # Point-triangle pairs evaluated at once while rasterising the narrow band (memory bound).
@@ -25,6 +27,9 @@ _REFINE = 10.0
 _SWEEPS = 3
 # Query points interpolated at once.
 _CHUNK_POINTS = 1 << 16
+
+# Point-triangle pairs from which _closest_on_triangles splits the work over threads.
+_PARALLEL_PAIRS = 1 << 17
 
 # Closest-feature codes returned by _closest_on_triangles.
 _FACE, _VERT_A, _VERT_B, _VERT_C, _EDGE_AB, _EDGE_BC, _EDGE_CA = range(7)
@@ -64,6 +69,17 @@ def _triangle_constants(V: NDArray[np.float64], F: NDArray[np.int64]) -> NDArray
 
 
 def _closest_on_triangles(
+    P: NDArray[np.float64], tri: NDArray[np.int64], K: NDArray[np.float64]
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.int8], NDArray[np.float64]]:
+    """:func:`_closest_pairs`, split over the cores for large inputs (element-wise, so the
+    result is the same bit for bit; numpy releases the GIL in these array operations)."""
+    out = split_rows(lambda a, b: _closest_pairs(P[a:b], tri[a:b], K), len(tri), _PARALLEL_PAIRS)
+    if len(out) == 1:
+        return out[0]
+    return tuple(np.concatenate(x) for x in zip(*out, strict=True))
+
+
+def _closest_pairs(
     P: NDArray[np.float64], tri: NDArray[np.int64], K: NDArray[np.float64]
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.int8], NDArray[np.float64]]:
     """Closest point of triangle ``tri[i]`` to ``P[i]`` as ``A + v (B - A) + w (C - A)``.
@@ -601,7 +617,8 @@ class DistanceField:
         u = np.clip((P - self._origin) / self._voxel, 0.0, shape - 1)
         i0 = np.minimum(np.floor(u).astype(np.int64), shape - 2)
         t = u - i0
-        base = i0 @ self._strides
+        s0, s1, s2 = (int(x) for x in self._strides)
+        base = i0[:, 0] * s0 + i0[:, 1] * s1 + i0[:, 2] * s2
         offsets = np.array(
             [
                 a * self._strides[0] + b * self._strides[1] + c
@@ -627,11 +644,11 @@ class DistanceField:
         z = yz[:, 0] * (1.0 - ty) + yz[:, 1] * ty
         d = z[:, 0] * (1.0 - tz[:, 0]) + z[:, 1] * tz[:, 0]
         lo, hi = self.bounds
-        C = np.clip(P, lo, hi)
-        off = np.linalg.norm(P - C, axis=1)
-        out = np.flatnonzero(off > 0)
+        out = np.flatnonzero(np.any((P < lo) | (P > hi), axis=1))
         if out.size == 0:
             return d
+        C = np.clip(P, lo, hi)
+        off = np.linalg.norm(P - C, axis=1)
         if self._V is None:
             d[out] += off[out]
             return d

@@ -6,6 +6,7 @@ import numpy as np
 import scipy.sparse as sp
 from numpy.typing import ArrayLike, NDArray
 
+from usdgarment._threads import split_rows
 from usdgarment.develop._mesh import (
     check_edges,
     check_mesh,
@@ -141,6 +142,10 @@ def _check_rings(rings: int) -> int:
     return int(rings)
 
 
+# Triangles from which fit_normals splits its per-row work over threads.
+_PARALLEL_ROWS = 2048
+
+
 def fit_normals(
     normals: NDArray[np.float64], R: sp.csr_matrix, plane_test: str = "energy"
 ) -> LocalFit:
@@ -152,6 +157,21 @@ def fit_normals(
     mu = (R @ normals) / k[:, None]
     M = 0.5 * (M + M.transpose(0, 2, 1))
     C = M - mu[:, :, None] * mu[:, None, :]
+
+    # Row by row from here on: blocks of rows on the cores give the same result bit for bit.
+    def block(a, b):
+        Rb = R[a:b] if plane_test == "angle" else None
+        return _fit_rows(normals, Rb, M[a:b], mu[a:b], C[a:b], k[a:b], plane_test)
+
+    parts = split_rows(block, m, _PARALLEL_ROWS)
+    fields = [np.concatenate(x) for x in zip(*parts, strict=True)]
+    return LocalFit(*fields, k.astype(np.int64))
+
+
+def _fit_rows(normals, R, M, mu, C, k, plane_test):
+    """Eq. 1's three candidates and the plane test for a block of rows (R: its rows of the
+    neighbourhood matrix, needed by the angle test only)."""
+    m = len(M)
 
     # 1. Unconstrained cone: smallest eigenvector of the covariance.
     lam, Q = np.linalg.eigh(C)
@@ -194,7 +214,7 @@ def fit_normals(
     flip = np.einsum("ij,ij->i", mu, axis) < 0
     axis[flip] *= -1.0
     cos_theta[flip] *= -1.0
-    return LocalFit(axis, cos_theta, plane, np.maximum(energy, 0.0), k.astype(np.int64))
+    return axis, cos_theta, plane, np.maximum(energy, 0.0)
 
 
 def _angle_residual(normals, R, N, theta):

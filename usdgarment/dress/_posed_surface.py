@@ -75,9 +75,13 @@ class _PosedSurface:
         self.normals = None
 
     def set_points(self, points: NDArray[np.float64]) -> None:
-        """Pose the mesh: its points (cm), their k-d tree, the triangles' constants for
-        the closest-point search, unit face normals and (area-weighted) unit vertex
-        normals."""
+        """Pose the mesh: :meth:`set_geometry` and :meth:`set_tree`."""
+        self.set_geometry(points)
+        self.set_tree(points)
+
+    def set_geometry(self, points: NDArray[np.float64]) -> None:
+        """The posed points (cm), the triangles' constants for the closest-point search,
+        unit face normals and (area-weighted) unit vertex normals."""
         B = np.ascontiguousarray(points, dtype=np.float64)
         K = _triangle_constants(B, self.faces)
         n = np.cross(K[:, 3:6], K[:, 6:9])
@@ -87,8 +91,15 @@ class _PosedSurface:
         norm = np.maximum(np.sqrt(np.einsum("ij,ij->i", vn, vn)), 1e-300)
         self.vertex_normals = vn / norm[:, None]
         self.points = B
+
+    def set_tree(self, points: NDArray[np.float64]) -> None:
+        """The k-d tree of the posed points (scipy builds it without holding the GIL)."""
         # Unbalanced, uncompacted: half the build time, queries as fast here.
-        self.tree = cKDTree(B, balanced_tree=False, compact_nodes=False)
+        self.tree = cKDTree(
+            np.ascontiguousarray(points, dtype=np.float64),
+            balanced_tree=False,
+            compact_nodes=False,
+        )
 
     def _pseudonormal(self, f, feature):
         """Angle-weighted pseudonormal of the closest ``feature`` (distance_field codes)

@@ -62,13 +62,13 @@ from __future__ import annotations
 
 import logging
 from collections.abc import Sequence
-from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 import scipy.sparse as sp
 from numpy.typing import NDArray
 from scipy import ndimage
 
+from usdgarment._threads import pool
 from usdgarment.body.body import Body
 from usdgarment.body.distance_field import DistanceField
 from usdgarment.body.skinning import transfer_weights
@@ -88,16 +88,6 @@ __all__ = ["Dressing"]
 _SEAM_REACH = 3.0  # times the attach tolerance, for border vertices sewn to that panel
 
 log = logging.getLogger(__name__)
-
-_WORKER: ThreadPoolExecutor | None = None
-
-
-def _worker() -> ThreadPoolExecutor:
-    """One worker thread for the per-pose body structures (steps 5-6), made on first use."""
-    global _WORKER
-    if _WORKER is None:
-        _WORKER = ThreadPoolExecutor(max_workers=1, thread_name_prefix="usdgarment-pose")
-    return _WORKER
 
 
 def _weight_matrix(idx: NDArray, w: NDArray, n_joints: int) -> sp.csr_matrix:
@@ -265,6 +255,7 @@ class Dressing:
         # the last pose asked for (a shot of thousands of frames must not hold one each).
         self._surface = _PosedSurface(body.faces, len(body.points)) if posed_pass else None
         self._surface_pose = -1
+        self._tree_pose = -1
         log.info(
             "dressing: %d panels, %d control points, %d fold vertices, %d faces",
             len(self.patterns),
@@ -454,10 +445,10 @@ class Dressing:
     def pose(self, k: int) -> NDArray[np.float64]:
         """Folds mesh points for pose index k (time ``body.times[k]``), Sec. 6.2 steps 1-6.
 
-        The vertices' blended skinning transforms, the posed body's k-d tree and the
-        nearest body vertices of the refined vertices are computed on a worker thread
-        while steps 1-4 run (numpy and scipy release the GIL there); the result does not
-        depend on the timing. Not thread-safe: one Dressing poses one frame at a time.
+        The posed body's k-d tree and the refined vertices' nearest body vertices are
+        computed on a worker thread while steps 1-4 run (scipy's k-d tree does not hold
+        the GIL); the result does not depend on the timing. Not thread-safe: one Dressing
+        poses one frame at a time.
 
         Returns
         -------
@@ -465,13 +456,13 @@ class Dressing:
         """
         M = self._transforms(k)
         k = int(k)
-        frames = _worker().submit(self._vertex_frames, M)
         if self.posed_pass:
-            _worker().submit(self._posed_surface, k)
+            tree = pool().submit(self._posed_tree, k)
         V = self._evaluate(self.control_points(k))
         if self.posed_pass:
-            near = _worker().submit(self._nearest_body_vertex, V.copy())
-        L, t, Linv = frames.result()
+            near = pool().submit(self._nearest_body_vertex, V.copy(), tree)
+            self._posed_surface(k)
+        L, t, Linv = self._vertex_frames(M)
         q = np.einsum("nj,nji->ni", V - t, Linv)
         d = self.field.sample(q)
         hit = np.flatnonzero(d < self.clearance)
@@ -505,9 +496,12 @@ class Dressing:
         L = A[:, :3]
         return L, A[:, 3], _inv3(L)
 
-    def _nearest_body_vertex(self, P):
+    def _nearest_body_vertex(self, P, tree=None):
         """(n,2) distances to and indices of the two nearest posed body vertices within
-        the reach (inf and n beyond it), for the pose last given to :meth:`_posed_surface`."""
+        the reach (inf and n beyond it), for the pose last given to :meth:`_posed_tree`
+        (``tree``: its future, waited for first)."""
+        if tree is not None:
+            tree.result()
         return self._surface.tree.query(P, k=2, distance_upper_bound=self._posed_reach)
 
     def _exact_pass(self, V, k):
@@ -599,11 +593,18 @@ class Dressing:
         return V, overlaps
 
     def _posed_surface(self, k):
-        """The posed body of pose k (points, normals, k-d tree), kept for the last pose."""
+        """The posed body of pose k (points, normals), kept for the last pose; its k-d tree
+        comes from :meth:`_posed_tree`."""
         if self._surface_pose != k:
-            self._surface.set_points(self.body.posed_points[k])
+            self._surface.set_geometry(self.body.posed_points[k])
             self._surface_pose = k
         return self._surface
+
+    def _posed_tree(self, k):
+        """The k-d tree of pose k's body vertices, kept for the last pose (worker thread)."""
+        if self._tree_pose != k:
+            self._surface.set_tree(self.body.posed_points[k])
+            self._tree_pose = k
 
     def st(self, packing: Packing) -> NDArray[np.float64]:
         """(NV,2) packed texture coordinates per vertex: the patterns' st map (same affine
