@@ -11,6 +11,9 @@ def test_split_rows_covers_the_range_in_order(monkeypatch):
     assert blocks == [(0, 3), (3, 6), (6, 10)]
     assert threads.split_rows(lambda a, b: (a, b), 5, 4) == [(0, 5)]  # too small to split
     assert threads.split_rows(lambda a, b: (a, b), 0, 4) == [(0, 0)]
+    # From a worker: one block, no waiting on the pool it runs in.
+    job = threads.pool().submit(threads.split_rows, lambda a, b: (a, b), 10, 2)
+    assert job.result(timeout=10) == [(0, 10)]
 
 
 def test_split_work_is_the_same_bit_for_bit(monkeypatch):

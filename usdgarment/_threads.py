@@ -9,6 +9,7 @@ other one.
 from __future__ import annotations
 
 import os
+import threading
 from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
 from typing import TypeVar
@@ -17,6 +18,7 @@ import numpy as np
 
 THREADS = max(1, min(os.cpu_count() or 1, 8))
 _POOL: ThreadPoolExecutor | None = None
+_PREFIX = "usdgarment-worker"
 
 T = TypeVar("T")
 
@@ -25,14 +27,16 @@ def pool() -> ThreadPoolExecutor:
     """The shared pool (made on first use)."""
     global _POOL
     if _POOL is None:
-        _POOL = ThreadPoolExecutor(max(1, THREADS - 1), thread_name_prefix="usdgarment")
+        _POOL = ThreadPoolExecutor(max(1, THREADS - 1), thread_name_prefix=_PREFIX)
     return _POOL
 
 
 def split_rows(fn: Callable[[int, int], T], n: int, min_rows: int) -> list[T]:
     """``[fn(a, b) for (a, b) in blocks]`` over up to ``THREADS`` blocks of ``range(n)``,
-    each at least ``min_rows`` long, the first block on the calling thread."""
-    parts = max(1, min(THREADS, n // max(min_rows, 1)))
+    each at least ``min_rows`` long, the first block on the calling thread (one block
+    when called from a pool worker, which must not wait on the pool)."""
+    in_worker = threading.current_thread().name.startswith(_PREFIX)
+    parts = 1 if in_worker else max(1, min(THREADS, n // max(min_rows, 1)))
     cuts = np.linspace(0, n, parts + 1).astype(np.int64)
     jobs = [pool().submit(fn, int(a), int(b)) for a, b in zip(cuts[1:-1], cuts[2:], strict=True)]
     return [fn(0, int(cuts[1]))] + [j.result() for j in jobs]

@@ -29,7 +29,7 @@ _SWEEPS = 3
 _CHUNK_POINTS = 1 << 16
 
 # Point-triangle pairs from which _closest_on_triangles splits the work over threads.
-_PARALLEL_PAIRS = 1 << 17
+_PARALLEL_PAIRS = 1 << 15
 
 # Closest-feature codes returned by _closest_on_triangles.
 _FACE, _VERT_A, _VERT_B, _VERT_C, _EDGE_AB, _EDGE_BC, _EDGE_CA = range(7)
@@ -751,6 +751,7 @@ def _rasterise_band(
     # Chunk boundaries so that each chunk holds about _CHUNK_PAIRS pairs.
     cuts = np.searchsorted(ends, np.arange(_CHUNK_PAIRS, ends[-1], _CHUNK_PAIRS))
     starts_chunk = np.unique(np.concatenate([[0], cuts + 1, [F.shape[0]]]))
+
     for a, b in zip(starts_chunk[:-1], starts_chunk[1:], strict=True):
         c = counts[a:b]
         tri = np.repeat(np.arange(a, b), c)
@@ -764,7 +765,7 @@ def _rasterise_band(
         ijk = lo[tri] + np.stack([ix, iy, iz], axis=1)
         X = origin + voxel * ijk
         dist = np.sqrt(_closest_on_triangles(X, tri, K)[3])
-        lin = ijk @ strides
+        lin = ijk[:, 0] * strides[0] + ijk[:, 1] * strides[1] + ijk[:, 2] * strides[2]
         np.minimum.at(best_d, lin, dist)
         win = dist == best_d[lin]
         best_t[lin[win]] = tri[win]

@@ -69,7 +69,8 @@ def lift_control_grid(pattern: Pattern, uv: ArrayLike) -> NDArray[np.float64]:
         inside = worst[np.arange(len(q)), best] >= tol
         rows = np.arange(a, a + len(q))
         tri[rows[inside]] = best[inside]
-        bary[rows[inside]] = np.stack([wa, wb, wc], axis=-1)[np.arange(len(q)), best][inside]
+        r = np.arange(len(q))
+        bary[rows[inside]] = np.stack([wa[r, best], wb[r, best], wc[r, best]], axis=-1)[inside]
     out = np.flatnonzero(tri < 0)
     if len(out):
         E = _border_edges(pattern)

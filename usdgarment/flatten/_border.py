@@ -90,29 +90,36 @@ def keep_border_lengths(
     ).tocsc()
     # Translation is free; one vertex is held by a tiny regulariser towards its place.
     reg = sp.csc_matrix(([1e-9 * wb], ([0], [0])), shape=(n, n))
-    solve = spla.factorized((L + reg).tocsc())
+    lu = spla.splu((L + reg).tocsc())
     U = np.array(UV, dtype=np.float64)
     size = float(np.ptp(U, axis=0).max())
     m = len(F)
+    wx, wy = hw * dP[:, 0], hw * dP[:, 1]
     it = 0
     while it < max_iterations:
         it += 1
         dU = U[hi] - U[hj]
-        S = np.einsum("h,hi,hj->hij", hw, dU, dP).reshape(3, m, 2, 2).sum(0)
+        # S = sum over a triangle's half-edges of w dU dPᵀ; only the rotation part is used.
+        ux, uy = dU[:, 0], dU[:, 1]
+        s00 = (ux * wx).reshape(3, m).sum(0)
+        s01 = (ux * wy).reshape(3, m).sum(0)
+        s10 = (uy * wx).reshape(3, m).sum(0)
+        s11 = (uy * wy).reshape(3, m).sum(0)
         # The rotation nearest to S (its polar factor), in closed form for 2 x 2.
-        th = np.arctan2(S[:, 1, 0] - S[:, 0, 1], S[:, 0, 0] + S[:, 1, 1])
-        c, s = np.cos(th), np.sin(th)
-        R = np.tile(np.stack([np.stack([c, -s], -1), np.stack([s, c], -1)], 1), (3, 1, 1))
-        r = hw[:, None] * np.einsum("hij,hj->hi", R, dP)
+        th = np.arctan2(s10 - s01, s00 + s11)
+        c, s = np.tile(np.cos(th), 3), np.tile(np.sin(th), 3)
+        rx = c * wx - s * wy
+        ry = s * wx + c * wy
         d = dU[border]
         d = d / np.maximum(np.linalg.norm(d, axis=1), 1e-300)[:, None] * (wb * blen)[:, None]
-        r = np.concatenate([r, d])
+        rx = np.concatenate([rx, d[:, 0]])
+        ry = np.concatenate([ry, d[:, 1]])
         b = np.stack(
-            [np.bincount(ei, r[:, c], n) - np.bincount(ej, r[:, c], n) for c in range(2)],
+            [np.bincount(ei, r, n) - np.bincount(ej, r, n) for r in (rx, ry)],
             axis=1,
         )
         b[0] += 1e-9 * wb * U[0]
-        U_new = np.stack([solve(b[:, 0]), solve(b[:, 1])], axis=1)
+        U_new = lu.solve(b)
         step = float(np.abs(U_new - U).max())
         U = U_new
         if step <= tolerance * size:
