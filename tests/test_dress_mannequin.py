@@ -78,14 +78,22 @@ SHIRT = resource_dir("examples") / "shirt" / "shirt.usda"
 
 
 @pytest.fixture(scope="module")
-def shirt():
-    from usdgarment.output import dressing_of, patterns_of
+def shirt_made():
+    from usdgarment.output import patterns_of
     from usdgarment.pipeline import run
 
     if not SHIRT.exists():
         pytest.skip("shirt example not built")
     result = run(SHIRT)
     patterns, _ = patterns_of(result)
+    return result, patterns
+
+
+@pytest.fixture(scope="module")
+def shirt(shirt_made):
+    from usdgarment.output import dressing_of
+
+    result, patterns = shirt_made
     return result.body, dressing_of(result, patterns, None)
 
 
@@ -157,3 +165,41 @@ def test_shirt_sleeves_are_sewn_to_the_torso(shirt):
         assert d.max() < 1e-6, (g.name, d.max())
         checked += len(q)
     assert checked > 40
+
+
+def _diamond_fraction(dr, k):
+    """Fraction of the sleeves' refined vertices in the diamond mode (alpha > 0.3)."""
+    C = dr.control_points(k)
+    hits = total = 0
+    for i, m in enumerate(dr.meshes):
+        if not dr.grids[i].part.startswith("arm"):
+            continue
+        alpha = m.evaluate_modes(C[dr.control_offsets[i] : dr.control_offsets[i + 1]]).alpha
+        hits += int(np.count_nonzero(alpha > 0.3))
+        total += alpha.size
+    return hits / total
+
+
+@pytest.mark.slow
+def test_elbow_bend_buckles_the_sleeve_over_several_rows(shirt, shirt_made):
+    """bend_spread spreads the elbow's bend along the sleeve: in elbows_bent far more of
+    the sleeves goes into the diamond mode than with the nearest body point's weights
+    alone (which turn the sleeve about one row), and the rest pose is unchanged."""
+    from usdgarment.dress import Dressing
+
+    body, dr = shirt
+    result, patterns = shirt_made
+    plain = Dressing(
+        result.garment,
+        patterns,
+        body,
+        result.field,
+        result.sketch.fabric,
+        parts=result.parts or None,
+        bend_spread=0.0,
+    )
+    k = list(body.pose_names).index("elbows_bent")
+    spread, alone = _diamond_fraction(dr, k), _diamond_fraction(plain, k)
+    assert spread > 0.25 and spread > 1.5 * alone, (spread, alone)
+    # The rig's rest pose is the bind pose to 2.4e-5 (its matrices), so 1e-4 cm.
+    np.testing.assert_allclose(dr.pose(0), plain.pose(0), atol=1e-4)

@@ -19,7 +19,12 @@ pose (Sec. 6.2):
    of the nearest body surface point (:func:`usdgarment.body.transfer_weights`); it is
    moved by linear blend skinning with ``body.skinning_transforms[k]`` (what UsdSkel does
    to the body), so twists of the body twist the control mesh and the buckling mesh
-   shows oblique folds.
+   shows oblique folds. On the limbs (``bend_spread``, our addition) each control point's
+   weights are first averaged along its control-grid column (Gaussian in the rest arc
+   length): a loose sleeve or trouser leg does not fold at the skin's crease line but
+   bends over a length of the order of its own width, so a bent elbow or knee shortens
+   several patch rows on the inside of the bend and they buckle into diamonds. With the
+   nearest body point's weights alone the sleeve turns almost rigidly about one row.
 3. *Folds.* Every panel's buckling mesh is evaluated on its posed control points; the
    refined vertices of two panels along a seam (and the two legs of a tube's own seam)
    are averaged so the garment stays closed.
@@ -133,6 +138,8 @@ class Dressing:
     loose_gap : cm; control points closer than this to the rest body are not loose.
     sleeve_push : cm, axial displacement of the cuff towards the shoulder on arm parts
         (decreasing linearly to 0 at the top row); 0: off.
+    bend_spread : cm, standard deviation along the axis of the averaging of the control
+        points' skin weights on arm and leg parts (step 2); 0: off.
     parts : body parts (default :func:`body_parts` of garment and body).
     weld_tol : cm; border columns of two panels closer than this at rest are one seam.
     smooth_push : in step 4, replace the per-vertex push-out displacements by their smooth
@@ -173,6 +180,7 @@ class Dressing:
         gravity: float = 0.0,
         loose_gap: float = 2.0,
         sleeve_push: float = 0.0,
+        bend_spread: float = 6.0,
         parts: Sequence[BodyPart] | None = None,
         weld_tol: float = 1.0,
         posed_pass: bool = True,
@@ -185,10 +193,13 @@ class Dressing:
             ("clearance", clearance),
             ("loose_gap", loose_gap),
             ("sleeve_push", sleeve_push),
+            ("bend_spread", bend_spread),
             ("weld_tol", weld_tol),
         ):
             if not np.isfinite(v):
                 raise ValueError(f"{name} must be finite, got {v!r}")
+        if bend_spread < 0:
+            raise ValueError(f"bend_spread must be >= 0 cm, got {bend_spread!r}")
         if not (np.isfinite(gravity) and 0.0 <= gravity <= 1.0):
             raise ValueError(f"gravity must be in [0, 1], got {gravity!r}")
         lam = _fabric(fabric).lam if isinstance(fabric, str) else float(fabric)
@@ -240,6 +251,8 @@ class Dressing:
         C_mod = C + self._forces(C, gravity, loose_gap, sleeve_push)
         self._c_posed_rest = field.push_out(C_mod, self.clearance)
         self._c_idx, self._c_w = self._transfer(C, self.control_offsets)
+        if bend_spread > 0:
+            self._c_idx, self._c_w = self._spread_along_limbs(bend_spread)
         V0 = self._evaluate(self._c_rest)
         S = self._attach_matrix(V0, 2.0 * weld_tol)
         if S is not None:
@@ -284,6 +297,30 @@ class Dressing:
                 P[rows], b.points, F, b.joint_indices, b.joint_weights
             )
         return idx, w
+
+    def _spread_along_limbs(self, sigma):
+        """Step 2's ``bend_spread``: on arm and leg panels, every control point's skin
+        weights become the Gaussian-weighted mean (sigma cm of rest arc length along its
+        column) of its column's; the 8 largest are kept, renormalised."""
+        J = len(self.body.joint_names)
+        W = _weight_matrix(self._c_idx, self._c_w, J).toarray()
+        for i, (R, g) in enumerate(zip(self.rest_controls, self.grids, strict=True)):
+            if not g.part.startswith(("arm", "leg")):
+                continue
+            nr, nc = R.shape[:2]
+            o = self.control_offsets[i]
+            G = W[o : o + nr * nc].reshape(nr, nc, J)
+            seg = np.linalg.norm(np.diff(R, axis=0), axis=2)
+            s = np.concatenate([np.zeros((1, nc)), np.cumsum(seg, axis=0)])
+            d = (s[:, None, :] - s[None, :, :]) / sigma  # (nr, nr, nc)
+            K = np.exp(-0.5 * d * d)
+            K /= K.sum(axis=1, keepdims=True)
+            W[o : o + nr * nc] = np.einsum("ijc,jcq->icq", K, G).reshape(-1, J)
+        k = min(8, J)
+        idx = np.argsort(-W, axis=1, kind="stable")[:, :k]
+        w = np.take_along_axis(W, idx, axis=1)
+        w /= w.sum(axis=1, keepdims=True)
+        return idx.astype(np.int64), w
 
     def _seam_pairs(self, rest, tol):
         cols = []
