@@ -482,10 +482,10 @@ class Dressing:
     def pose(self, k: int) -> NDArray[np.float64]:
         """Folds mesh points for pose index k (time ``body.times[k]``), Sec. 6.2 steps 1-6.
 
-        The posed body's k-d tree and the refined vertices' nearest body vertices are
-        computed on a worker thread while steps 1-4 run (scipy's k-d tree does not hold
-        the GIL); the result does not depend on the timing. Not thread-safe: one Dressing
-        poses one frame at a time.
+        The posed body's k-d tree, the refined vertices' blended skinning transforms and
+        their nearest body vertices are computed on a worker thread while steps 1-4 run
+        (scipy's k-d tree does not hold the GIL); the result does not depend on the
+        timing. Not thread-safe: one Dressing poses one frame at a time.
 
         Returns
         -------
@@ -495,11 +495,12 @@ class Dressing:
         k = int(k)
         if self.posed_pass:
             tree = pool().submit(self._posed_tree, k)
+        frames = pool().submit(self._vertex_frames, M)
         V = self._evaluate(self.control_points(k))
         if self.posed_pass:
             near = pool().submit(self._nearest_body_vertex, V.copy(), tree)
             self._posed_surface(k)
-        L, t, Linv = self._vertex_frames(M)
+        L, t, Linv = frames.result()
         q = np.einsum("nj,nji->ni", V - t, Linv)
         d = self.field.sample(q)
         hit = np.flatnonzero(d < self.clearance)
@@ -578,14 +579,20 @@ class Dressing:
             s = slice(self.vertex_offsets[i], self.vertex_offsets[i + 1])
             G = D[s].reshape(*m.grid_shape, 3)
             mag = np.sqrt(np.einsum("ijk,ijk->ij", G, G))
-            if not mag.any():
+            rows, cols = np.flatnonzero(mag.any(axis=1)), np.flatnonzero(mag.any(axis=0))
+            if len(rows) == 0:
                 continue
-            env = ndimage.uniform_filter(ndimage.grey_dilation(mag, size=3), 5, mode="nearest")
-            dirs = ndimage.uniform_filter(G, (5, 5, 1), mode="nearest")
+            # Only the box round the displaced vertices, with the filters' reach (4) around:
+            # beyond it everything is zero, at the grid's own border the modes apply as before.
+            r0, r1 = max(rows[0] - 4, 0), min(rows[-1] + 5, G.shape[0])
+            c0, c1 = max(cols[0] - 4, 0), min(cols[-1] + 5, G.shape[1])
+            g, mg = G[r0:r1, c0:c1], mag[r0:r1, c0:c1]
+            env = ndimage.uniform_filter(ndimage.grey_dilation(mg, size=3), 5, mode="nearest")
+            dirs = ndimage.uniform_filter(g, (5, 5, 1), mode="nearest")
             n = np.sqrt(np.einsum("ijk,ijk->ij", dirs, dirs))
             ok = n > 1e-12
             Gs = np.zeros_like(G)
-            Gs[ok] = dirs[ok] * (env[ok] / n[ok])[:, None]
+            Gs[r0:r1, c0:c1][ok] = dirs[ok] * (env[ok] / n[ok])[:, None]
             out[s] = Gs.reshape(-1, 3)
         return out
 
