@@ -88,3 +88,17 @@ def test_set_points_follows_the_pose(sphere):
     d, _, _ = S.signed_distance(np.array([[1.0, 2.0, 8.5]]))
     ref, _ = _exact(np.array([[1.0, 2.0, 8.5]]), V * 0.5 + [1.0, 2.0, 3.0], F)
     assert d[0] == pytest.approx(ref[0])
+
+
+def test_a_stray_vertex_is_not_searched(sphere):
+    """A point of the mesh that no triangle uses (has no one-ring) is never the nearest."""
+    V, F = sphere
+    V2 = np.concatenate([V, [[0.0, 0.0, 10.6]]])
+    S = _PosedSurface(F, len(V2))
+    S.set_points(V2)
+    P = np.array([[0.0, 0.0, 10.55], [0.0, 0.0, 9.5]])
+    d, _, _ = S.signed_distance(P)
+    ref, _ = _exact(P, V, F)
+    np.testing.assert_allclose(d, ref, atol=1e-9)
+    _, j = S.nearest(P, 2)
+    assert np.all(j < len(V))

@@ -50,10 +50,14 @@ class _PosedSurface:
         deg = int(counts.max())
         start = np.concatenate([[0], np.cumsum(counts)[:-1]])
         slot = np.arange(len(vtx)) - np.repeat(start, counts)
-        ring = np.empty((n_points, deg), np.int64)
-        ring[:] = (order // 3)[start][:, None] if m else 0
+        ring = np.zeros((n_points, deg), np.int64)
+        used = np.flatnonzero(counts > 0)
+        ring[used] = (order // 3)[start[used]][:, None]
         ring[vtx[order], slot] = order // 3
         self.ring = ring
+        # Only vertices of some triangle are searched (a stray point has no one-ring).
+        self._used = used
+        self.n_points = int(n_points)
         # The face across each edge (a, b) = (F[f, c], F[f, c + 1]).
         a = F.ravel()
         b = F[:, [1, 2, 0]].ravel()
@@ -96,10 +100,22 @@ class _PosedSurface:
         """The k-d tree of the posed points (scipy builds it without holding the GIL)."""
         # Unbalanced, uncompacted: half the build time, queries as fast here.
         self.tree = cKDTree(
-            np.ascontiguousarray(points, dtype=np.float64),
+            np.ascontiguousarray(np.asarray(points, dtype=np.float64)[self._used]),
             balanced_tree=False,
             compact_nodes=False,
         )
+
+    def nearest(
+        self, P: NDArray[np.float64], k: int = 1, reach: float = np.inf
+    ) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
+        """(n,k) distances (cm) to and indices of the k nearest posed vertices within
+        ``reach`` (inf and ``n_points`` beyond it)."""
+        dist, j = self.tree.query(P, k=k, distance_upper_bound=reach)
+        dist = np.asarray(dist).reshape(len(P), k)
+        j = np.asarray(j).reshape(len(P), k)
+        found = j < len(self._used)
+        j = np.where(found, self._used[np.minimum(j, len(self._used) - 1)], self.n_points)
+        return dist, j
 
     def _pseudonormal(self, f, feature):
         """Angle-weighted pseudonormal of the closest ``feature`` (distance_field codes)
@@ -156,7 +172,7 @@ class _PosedSurface:
         if n == 0:
             return d, Cl, Nr
         if nearest is None:
-            _, j = self.tree.query(P, k=k, distance_upper_bound=reach)
+            _, j = self.nearest(P, k, reach)
         else:
             j = nearest
         j = np.asarray(j).reshape(n, k)

@@ -58,9 +58,12 @@ pose (Sec. 6.2):
 
 Set-up cost: skin-weight transfer for control points and refined vertices (exact closest
 triangles, each part's garment from its own body triangles: ``BodyPart.skin_faces``).
-Per-pose cost: a few matrix blends, the buckling-mesh evaluation, one trilinear field
-lookup per refined vertex, step 5's nearest posed vertices and step 6's winding
-numbers (see ``benchmarks/bench_dress.py``).
+Per-pose cost (``benchmarks/bench_dress.py``; the shirt, 11,742 fold vertices, 2 cores):
+about 22 ms median: the buckling-mesh evaluation (7 ms), a few matrix blends, one
+trilinear field lookup per refined vertex, the posed body's k-d tree and nearest-vertex
+query (on a worker thread, beside the evaluation) and step 5's local distances for the
+vertices near the body; a pose where the body intersects itself near the garment adds
+step 6's winding numbers (about 70 ms).
 """
 
 from __future__ import annotations
@@ -540,7 +543,7 @@ class Dressing:
         (``tree``: its future, waited for first)."""
         if tree is not None:
             tree.result()
-        return self._surface.tree.query(P, k=2, distance_upper_bound=self._posed_reach)
+        return self._surface.nearest(P, 2, self._posed_reach)
 
     def _exact_pass(self, V, k):
         """Optional global check (``exact_pass``): every vertex inside the posed body mesh
