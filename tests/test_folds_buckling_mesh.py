@@ -293,3 +293,30 @@ def test_open_panel_buckles_without_nan():
     G = modes.V.reshape(NR, NC, 3)
     Ps = modes.P_s.reshape(NR, NC, 3)
     assert np.abs(G[:, 0] - Ps[:, 0]).max() < 2.0
+
+
+def test_stacked_meshes_evaluate_as_each_alone():
+    """Meshes of one topology evaluated in one stacked pass give each mesh's own numbers
+    bit for bit (periodic tubes and open plates, different rest shapes); poses of one
+    mesh in one pass likewise; a different topology is refused."""
+    rng = np.random.default_rng(7)
+    for rest, periodic in ((_tube(n=4, rows=3), True), (_plane(), False)):
+        rests = [rest * s + rng.normal(0, 0.05, rest.shape) for s in (1.0, 1.2, 0.9)]
+        meshes = [BucklingMesh(R, periodic=periodic, subdiv=3) for R in rests]
+        groups = BucklingMesh.stacks(meshes)
+        assert [g for g, _ in groups] == [[0, 1, 2]]
+        posed = np.stack([_posed(R, rng) for R in rests])
+        together = groups[0][1].evaluate_many(posed)
+        for i, m in enumerate(meshes):
+            assert np.array_equal(together[i], m.evaluate(posed[i]))
+        poses = np.stack([_posed(rests[0], rng) for _ in range(2)])
+        many = meshes[0].evaluate_many(poses)
+        for p in range(2):
+            assert np.array_equal(many[p], meshes[0].evaluate(poses[p]))
+    a = BucklingMesh(_plane(), subdiv=3)
+    b = BucklingMesh(_plane(nr=7), subdiv=3)
+    assert [g for g, _ in BucklingMesh.stacks([a, b, a])] == [[0, 2], [1]]
+    with pytest.raises(ValueError, match="topology"):
+        BucklingMesh.stack([a, b])
+    with pytest.raises(ValueError, match="control_points"):
+        a.evaluate_many(np.zeros((5, 7, 3)))

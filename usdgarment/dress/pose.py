@@ -232,6 +232,7 @@ class Dressing:
         self.meshes = [
             BucklingMesh(R, g.uv, subdiv=subdiv) for R, g in zip(rest, self.grids, strict=True)
         ]
+        self._stacks = BucklingMesh.stacks(self.meshes)
         sizes = [m.n_vertices for m in self.meshes]
         self.vertex_offsets = np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)
         self.n_vertices = int(self.vertex_offsets[-1])
@@ -405,11 +406,21 @@ class Dressing:
         return D
 
     def _evaluate(self, C):
-        parts = [
-            m.evaluate(C[self.control_offsets[i] : self.control_offsets[i + 1]])
-            for i, m in enumerate(self.meshes)
-        ]
-        V = np.concatenate(parts)
+        """Step 3: every panel's buckling mesh on its posed control points (panels of one
+        control-grid shape, such as the four sleeve panels, in one stacked pass)."""
+        V = np.empty((self.n_vertices, 3))
+        for members, stack in self._stacks:
+            P = np.stack(
+                [
+                    C[self.control_offsets[i] : self.control_offsets[i + 1]].reshape(
+                        *self.meshes[i].control_shape, 3
+                    )
+                    for i in members
+                ]
+            )
+            out = stack.evaluate_many(P)
+            for b, i in enumerate(members):
+                V[self.vertex_offsets[i] : self.vertex_offsets[i + 1]] = out[b]
         return V if self._weld is None else self._weld @ V
 
     def _border_polylines(self, i):

@@ -70,6 +70,7 @@ Rest lengths are measured on ``rest_points``, the control points on the rest 3D 
 
 from __future__ import annotations
 
+import copy
 import logging
 from typing import NamedTuple
 
@@ -233,6 +234,7 @@ class BucklingMesh:
         self._d0_u = _norm(R[:, self._jp] - R[:, self._jm])
         # White nodes and their fold depth: half the rest axial thread through them.
         self._white = (np.add.outer(np.arange(nr), np.arange(nc)) % 2) == 1
+        self._white_idx = np.flatnonzero(self._white)
         Lpad = np.concatenate([self._L0_v[:1], self._L0_v, self._L0_v[-1:]], axis=0)
         self._depth = (0.5 * (Lpad[:-1] + Lpad[1:]))[self._white]
         odd = np.arange(1, nc, 2)
@@ -452,37 +454,41 @@ class BucklingMesh:
         self._Lv0_patch = self._L0_v[self._vrows, self._vcols].sum(axis=1)
 
     # ------------------------------------------------------------------ evaluation
+    # Written for points with any leading axes (..., nr, nc, 3): a stack of meshes of one
+    # topology (:meth:`stack`) evaluates in one pass with its per-mesh constants stacked.
     def _control_normals_raw(self, P):
-        du = P[:, self._jp] - P[:, self._jm]
-        dv = P[self._ip] - P[self._im]
+        du = P[..., self._jp, :] - P[..., self._jm, :]
+        dv = P[..., self._ip, :, :] - P[..., self._im, :, :]
         return _cross(du, dv)
 
     def _grid_normals_raw(self, Ps):
-        du = Ps[:, self._Jp] - Ps[:, self._Jm]
-        dv = Ps[self._Ip] - Ps[self._Im]
+        du = Ps[..., self._Jp, :] - Ps[..., self._Jm, :]
+        dv = Ps[..., self._Ip, :, :] - Ps[..., self._Im, :, :]
         return _cross(du, dv)
 
     def _tension(self, d, d0):
         return np.clip(self.tension_gain * (d / d0 - 1.0), -0.5, 1.0)
 
     def _u_pass(self, P, tau):
-        m = ((1.0 - tau) * self._fu)[..., None] * (P[:, self._jp] - P[:, self._jm])
+        m = ((1.0 - tau) * self._fu)[..., None] * (P[..., self._jp, :] - P[..., self._jm, :])
         H = self._Hu
         return (
-            H[0][None, :, None] * P[:, self._cj0]
-            + H[1][None, :, None] * m[:, self._cj0]
-            + H[2][None, :, None] * P[:, self._cj1]
-            + H[3][None, :, None] * m[:, self._cj1]
+            H[0][:, None] * P[..., self._cj0, :]
+            + H[1][:, None] * m[..., self._cj0, :]
+            + H[2][:, None] * P[..., self._cj1, :]
+            + H[3][:, None] * m[..., self._cj1, :]
         )
 
     def _v_pass(self, C, tau):
-        m = ((1.0 - tau) * self._fv[:, None])[..., None] * (C[self._ip] - C[self._im])
+        m = ((1.0 - tau) * self._fv[:, None])[..., None] * (
+            C[..., self._ip, :, :] - C[..., self._im, :, :]
+        )
         H = self._Hv
         return (
-            H[0][:, None, None] * C[self._ci0]
-            + H[1][:, None, None] * m[self._ci0]
-            + H[2][:, None, None] * C[self._ci1]
-            + H[3][:, None, None] * m[self._ci1]
+            H[0][:, None, None] * C[..., self._ci0, :, :]
+            + H[1][:, None, None] * m[..., self._ci0, :, :]
+            + H[2][:, None, None] * C[..., self._ci1, :, :]
+            + H[3][:, None, None] * m[..., self._ci1, :, :]
         )
 
     def _smooth(self, G):
@@ -491,13 +497,17 @@ class BucklingMesh:
         out = G
         for _ in range(self.smoothing_passes):
             nxt = out.copy()
-            nxt[1:-1] = 0.25 * (out[:-2] + out[2:]) + 0.5 * out[1:-1]
+            nxt[..., 1:-1, :, :] = (
+                0.25 * (out[..., :-2, :, :] + out[..., 2:, :, :]) + 0.5 * out[..., 1:-1, :, :]
+            )
             out = nxt
             if self.periodic:
-                out = 0.25 * (np.roll(out, 1, 1) + np.roll(out, -1, 1)) + 0.5 * out
+                out = 0.25 * (np.roll(out, 1, -2) + np.roll(out, -1, -2)) + 0.5 * out
             else:
                 nxt = out.copy()
-                nxt[:, 1:-1] = 0.25 * (out[:, :-2] + out[:, 2:]) + 0.5 * out[:, 1:-1]
+                nxt[..., 1:-1, :] = (
+                    0.25 * (out[..., :-2, :] + out[..., 2:, :]) + 0.5 * out[..., 1:-1, :]
+                )
                 out = nxt
         return out
 
@@ -507,25 +517,26 @@ class BucklingMesh:
         [0, 5], then interpolated linearly along the axis between patch-row centres."""
         pr = self.n_patches[0]
         s2 = 2 * self.subdiv
-        NC = Vraw.shape[1]
-        blocks = (pr, s2, NC)
-        target = _norm(np.diff(Vraw, axis=0)).reshape(blocks).sum(axis=1)
-        dB = np.diff(base, axis=0).reshape(blocks + (3,))
-        dD = np.diff(D, axis=0).reshape(blocks + (3,))
-        k = np.ones((pr, 1, NC))
+        lead = Vraw.shape[:-3]
+        NR, NC = Vraw.shape[-3:-1]
+        blocks = (*lead, pr, s2, NC)
+        target = _norm(np.diff(Vraw, axis=-3)).reshape(blocks).sum(axis=-2)
+        dB = np.diff(base, axis=-3).reshape(blocks + (3,))
+        dD = np.diff(D, axis=-3).reshape(blocks + (3,))
+        k = np.ones((*lead, pr, 1, NC))
         for _ in range(self.length_iterations):
             dV = dB + k[..., None] * dD
             seg = _norm(dV)
             dseg = np.einsum("...k,...k->...", dV, dD) / np.maximum(seg, _EPS)
-            step = (target - seg.sum(axis=1)) / np.maximum(dseg.sum(axis=1), _EPS)
-            k = np.clip(k + step[:, None, :], 0.0, _K_MAX)
+            step = (target - seg.sum(axis=-2)) / np.maximum(dseg.sum(axis=-2), _EPS)
+            k = np.clip(k + step[..., None, :], 0.0, _K_MAX)
         centres = s2 * np.arange(pr) + 0.5 * s2
-        I = np.arange(Vraw.shape[0])
+        I = np.arange(NR)
         if pr == 1:
-            return np.broadcast_to(k[0], Vraw.shape[:2])
+            return np.broadcast_to(k[..., 0, :, :], Vraw.shape[:-1])
         pos = np.clip(np.searchsorted(centres, I) - 1, 0, pr - 2)
         t = np.clip((I - centres[pos]) / s2, 0.0, 1.0)[:, None]
-        return (1 - t) * k[pos, 0] + t * k[pos + 1, 0]
+        return (1 - t) * k[..., pos, 0, :] + t * k[..., pos + 1, 0, :]
 
     def _smooth_keep_length(self, Vraw):
         """Step 6: the square filter S, then the thread length it took restored.
@@ -566,7 +577,11 @@ class BucklingMesh:
         ----------
         control_points : (nr, nc, 3) or (nr * nc, 3) float, cm: the posed control points.
         """
-        P = self._check_points(control_points).copy()
+        return self._modes(self._check_points(control_points).copy())
+
+    def _modes(self, P):
+        """Steps 1-6 on P (..., nr, nc, 3) (modified in place)."""
+        lead = P.shape[:-3]
         nr, nc = self.control_shape
         NR, NC = self.grid_shape
 
@@ -574,41 +589,41 @@ class BucklingMesh:
 
         # Step 4: axis-aligned folds, middle columns pushed out to keep horizontal threads.
         odd = self._odd_cols
-        left, right = P[:, self._jl[odd]], P[:, self._jr[odd]]
+        left, right = P[..., self._jl[odd], :], P[..., self._jr[odd], :]
         d = _norm(right - left)
-        h_now = np.einsum("...k,...k->...", P[:, odd] - 0.5 * (left + right), Nc[:, odd])
+        h_now = np.einsum("...k,...k->...", P[..., odd, :] - 0.5 * (left + right), Nc[..., odd, :])
         h_new = np.sqrt(np.maximum(0.25 * (self._L0_mid**2 - d**2), 0.0))
         delta = np.maximum(h_new - h_now, 0.0)
-        P[:, odd] += delta[..., None] * Nc[:, odd]
+        P[..., odd, :] += delta[..., None] * Nc[..., odd, :]
 
         # Step 1: cardinal spline with distance-dependent tension.
-        tau_u = self._tension(_norm(P[:, self._jp] - P[:, self._jm]), self._d0_u)
+        tau_u = self._tension(_norm(P[..., self._jp, :] - P[..., self._jm, :]), self._d0_u)
         C = self._u_pass(P, tau_u)
-        tau_v = self._tension(_norm(C[self._ip] - C[self._im]), self._d0_v)
+        tau_v = self._tension(_norm(C[..., self._ip, :, :] - C[..., self._im, :, :]), self._d0_v)
         Ps = self._v_pass(C, tau_v)
 
         # Step 2: diamond mode on the six triangles of the black points.
-        Q = P.copy()
-        Q[self._white] -= self._depth[:, None] * Nc[self._white]
-        Qf = Q.reshape(-1, 3)
-        Pd = np.einsum("vk,vkc->vc", self._dw, Qf[self._didx])
+        Qf = P.reshape(*lead, nr * nc, 3).copy()
+        Ncf = Nc.reshape(*lead, nr * nc, 3)
+        Qf[..., self._white_idx, :] -= self._depth[..., None] * Ncf[..., self._white_idx, :]
+        Pd = np.einsum("vk,...vkc->...vc", self._dw, Qf[..., self._didx, :])
 
-        Pf = P.reshape(-1, 3)
+        Pf = P.reshape(*lead, nr * nc, 3)
         nd = self._pn
-        Lv = _norm(P[1:] - P[:-1])
-        s_ax = Lv[self._vrows, self._vcols].sum(axis=1) / self._Lv0_patch
+        Lv = _norm(P[..., 1:, :, :] - P[..., :-1, :, :])
+        s_ax = Lv[..., self._vrows, self._vcols].sum(axis=-1) / self._Lv0_patch
         alpha_p = np.sqrt(1.0 - np.minimum(s_ax, 1.0) ** 2)
 
         # Step 3: twist mode, per patch.
-        U = Pf[nd[6]] - Pf[nd[4]]
-        V = Pf[nd[2]] - Pf[nd[8]]
-        Np = Nc.reshape(-1, 3)[nd[5]]
+        U = Pf[..., nd[6], :] - Pf[..., nd[4], :]
+        V = Pf[..., nd[2], :] - Pf[..., nd[8], :]
+        Np = Ncf[..., nd[5], :]
         nU, nV = _norm(U), _norm(V)
-        Uh = U / np.maximum(nU, _EPS)[:, None]
+        Uh = U / np.maximum(nU, _EPS)[..., None]
         Vp = _cross(Np, Uh)
-        theta = np.arctan2(np.einsum("pk,pk->p", V, Uh), np.einsum("pk,pk->p", V, Vp))
-        dA_vec = Pf[nd[3]] - Pf[nd[7]]
-        dB_vec = Pf[nd[1]] - Pf[nd[9]]
+        theta = np.arctan2(np.einsum("...k,...k->...", V, Uh), np.einsum("...k,...k->...", V, Vp))
+        dA_vec = Pf[..., nd[3], :] - Pf[..., nd[7], :]
+        dB_vec = Pf[..., nd[1], :] - Pf[..., nd[9], :]
         dA, dB = _norm(dA_vec), _norm(dB_vec)
         eA, eB = dA / self._dA0, dB / self._dB0
         ok = (nU > _EPS) & (nV > _EPS) & (dA > _EPS) & (dB > _EPS)
@@ -616,23 +631,75 @@ class BucklingMesh:
         ratio = np.sqrt(np.maximum(ratio, 1.0))
         spacing = np.where(
             theta > 0,
-            _norm(_cross(dA_vec, Pf[nd[9]] - Pf[nd[7]])) / np.maximum(dA, _EPS),
-            _norm(_cross(dB_vec, Pf[nd[7]] - Pf[nd[9]])) / np.maximum(dB, _EPS),
+            _norm(_cross(dA_vec, Pf[..., nd[9], :] - Pf[..., nd[7], :])) / np.maximum(dA, _EPS),
+            _norm(_cross(dB_vec, Pf[..., nd[7], :] - Pf[..., nd[9], :])) / np.maximum(dB, _EPS),
         )
         m = np.interp(ratio, _RATIO_TABLE, _M_TABLE)
         h = np.where(ok, m * spacing / np.pi, 0.0)
         hA = np.where(theta > 0, h, 0.0)
         hB = np.where(theta < 0, h, 0.0)
 
-        coef = self._blend @ np.stack([alpha_p, hA, hB], axis=1)
-        alpha, beta = coef[:, 0], coef[:, 1] * self._fA + coef[:, 2] * self._fB
+        X = np.stack([alpha_p, hA, hB], axis=-1)  # (..., patches, 3)
+        npatch = X.shape[-2]
+        coef = self._blend @ np.moveaxis(X, -2, 0).reshape(npatch, -1)
+        coef = np.moveaxis(coef.reshape(NR * NC, *lead, 3), 0, -2)
+        alpha, beta = coef[..., 0], coef[..., 1] * self._fA + coef[..., 2] * self._fB
 
-        Ns = _unit(self._grid_normals_raw(Ps), self._N0).reshape(-1, 3)
-        Psf = Ps.reshape(-1, 3)
-        Dt = beta[:, None] * Ns
-        Vout = Psf + alpha[:, None] * (Pd - Psf) + Dt  # step 5
-        Vout = self._smooth_keep_length(Vout.reshape(NR, NC, 3)).reshape(-1, 3)  # step 6
-        return BucklingModes(Vout, Psf, Pd, Dt, Ns, alpha, beta, P)
+        Ns = _unit(self._grid_normals_raw(Ps), self._N0).reshape(*lead, NR * NC, 3)
+        Psf = Ps.reshape(*lead, NR * NC, 3)
+        Dt = beta[..., None] * Ns
+        Vout = Psf + alpha[..., None] * (Pd - Psf) + Dt  # step 5
+        Vout = self._smooth_keep_length(Vout.reshape(*lead, NR, NC, 3))  # step 6
+        return BucklingModes(Vout.reshape(*lead, NR * NC, 3), Psf, Pd, Dt, Ns, alpha, beta, P)
+
+    # Per-mesh constants of the evaluation (the rest is the topology's).
+    _STACKED = ("_N0c", "_L0_mid", "_d0_u", "_d0_v", "_depth", "_Lv0_patch", "_dA0", "_dB0", "_N0")
+
+    def _topology(self):
+        return (
+            self.control_shape,
+            self.periodic,
+            self.subdiv,
+            self.smoothing_passes,
+            self.tension_gain,
+            self.length_iterations,
+        )
+
+    @classmethod
+    def stacks(cls, meshes: list[BucklingMesh]) -> list[tuple[list[int], BucklingMesh]]:
+        """The meshes grouped by topology, in order of first appearance: ``(indices,
+        stack(those meshes))`` per group, for :meth:`evaluate_many`."""
+        groups: dict[tuple, list[int]] = {}
+        for i, m in enumerate(meshes):
+            groups.setdefault(m._topology(), []).append(i)
+        return [(idx, cls.stack([meshes[i] for i in idx])) for idx in groups.values()]
+
+    @classmethod
+    def stack(cls, meshes: list[BucklingMesh]) -> BucklingMesh:
+        """One object evaluating several meshes of the same topology (control shape,
+        periodicity, subdiv, filter, tension) at once: ``stack(ms)._modes(P)`` with P
+        (len(ms), nr, nc, 3) gives, mesh by mesh, what each ``evaluate_modes`` gives."""
+        first = meshes[0]
+        if any(m._topology() != first._topology() for m in meshes):
+            raise ValueError("stack: the meshes differ in topology")
+        out = copy.copy(first)
+        for name in cls._STACKED:
+            setattr(out, name, np.stack([getattr(m, name) for m in meshes]))
+        return out
+
+    def evaluate_many(self, control_points: ArrayLike) -> NDArray[np.float64]:
+        """Refined vertices (..., NV, 3) for control points (..., nr, nc, 3) in one pass:
+        several poses of this mesh, or on a :meth:`stack` one set per stacked mesh (the
+        leading axis then has their number). The same numbers as :meth:`evaluate` each."""
+        P = np.array(control_points, dtype=np.float64)
+        if P.ndim < 4 or P.shape[-3:] != (*self.control_shape, 3):
+            raise ValueError(
+                f"control_points must be (..., {self.control_shape[0]}, "
+                f"{self.control_shape[1]}, 3), got {P.shape}"
+            )
+        if not np.all(np.isfinite(P)):
+            raise ValueError("control_points must be finite")
+        return self._modes(P).V
 
     def evaluate(self, control_points: ArrayLike) -> NDArray[np.float64]:
         """Refined buckling-mesh vertices for posed control points (Sec. 5.3, steps 1-6).
