@@ -496,10 +496,11 @@ class Dressing:
     def pose(self, k: int) -> NDArray[np.float64]:
         """Folds mesh points for pose index k (time ``body.times[k]``), Sec. 6.2 steps 1-6.
 
-        The posed body's k-d tree, the refined vertices' blended skinning transforms and
-        their nearest body vertices are computed on a worker thread while steps 1-4 run
-        (scipy's k-d tree does not hold the GIL); the result does not depend on the
-        timing. Not thread-safe: one Dressing poses one frame at a time.
+        The posed body's k-d tree and geometry, the refined vertices' blended skinning
+        transforms and their nearest body vertices are computed on worker threads while
+        steps 1-4 run (scipy's k-d tree and numpy's large array operations do not hold
+        the GIL); the result does not depend on the timing. Not thread-safe: one Dressing
+        poses one frame at a time.
 
         Returns
         -------
@@ -507,14 +508,22 @@ class Dressing:
         """
         M = self._transforms(k)
         k = int(k)
+        jobs = {"frames": pool().submit(self._vertex_frames, M)}
         if self.posed_pass:
-            tree = pool().submit(self._posed_tree, k)
-        frames = pool().submit(self._vertex_frames, M)
+            jobs["tree"] = pool().submit(self._posed_tree, k)
+            jobs["geometry"] = pool().submit(self._posed_surface, k)
+        try:
+            return self._pose(k, jobs)
+        finally:  # no worker task outlives the call (it would write the next pose's state)
+            for job in jobs.values():
+                job.exception()
+
+    def _pose(self, k, jobs):
+        """Steps 1-6 for pose k, with :meth:`pose`'s worker jobs."""
         V = self._evaluate(self.control_points(k))
         if self.posed_pass:
-            near = pool().submit(self._nearest_body_vertex, V.copy(), tree)
-            self._posed_surface(k)
-        L, t, Linv = frames.result()
+            jobs["near"] = pool().submit(self._nearest_body_vertex, V.copy(), jobs["tree"])
+        L, t, Linv = jobs["frames"].result()
         q = np.einsum("nj,nji->ni", V - t, Linv)
         d = self.field.sample(q)
         hit = np.flatnonzero(d < self.clearance)
@@ -535,7 +544,8 @@ class Dressing:
             V[moved] += np.einsum("nj,nji->ni", q2 - q[moved], L[moved])
         overlaps = True
         if self.posed_pass:
-            dist, j = near.result()
+            jobs["geometry"].result()
+            dist, j = jobs["near"].result()
             V, overlaps = self._posed_pass(V, k, dist, j, moved)
         if self.exact_pass == "always" or (self.exact_pass == "auto" and overlaps):
             V = self._exact_pass(V, k)
