@@ -6,10 +6,10 @@ mannequin: the garment is made by the pipeline (``usdgarment.pipeline.run``, the
 is evaluated.
 
 Figures: ``inputs_s`` (the stages before dressing, not ours), ``setup_s`` (Dressing:
-control mesh, lift, buckling meshes, weight transfers, posed lookup grids),
+control mesh, lift, buckling meshes, weight transfers),
 ``panels``, ``control_points``, ``fold_vertices``, ``fold_faces``; ``pose_ms_median`` and
 ``pose_ms_max`` (best of three sweeps over the poses, each call building its pose's
-lookup grid); per pose
+k-d tree and geometry of the posed body); per pose
 ``<pose>_inside`` (fold vertices more than 3 mm inside the posed body) and
 ``<pose>_min_cm`` (smallest signed distance), from the independent check
 ``usdgarment.dress.penetration`` (exact distances to the posed body, winding-number sign),
@@ -53,8 +53,8 @@ def bench_dress():
         fold_vertices=dr.n_vertices,
         fold_faces=len(dr.faces),
     )
-    # Best of three sweeps over all poses, so every call builds its pose's lookup grid
-    # (Dressing keeps only the last pose's) as a bake of a shot does.
+    # Best of three sweeps over all poses, so every call builds its pose's posed-body
+    # structures (Dressing keeps only the last pose's) as a bake of a shot does.
     times = np.full(dr.n_poses, np.inf)
     posed = [None] * dr.n_poses
     for _ in range(3):
