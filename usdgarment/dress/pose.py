@@ -527,7 +527,6 @@ class Dressing:
         q = np.einsum("nj,nji->ni", V - t, Linv)
         d = self.field.sample(q)
         hit = np.flatnonzero(d < self.clearance)
-        moved = hit[:0]
         if len(hit):
             # One step along the field gradient at the vertex's rest place (precomputed),
             # smoothed, then the exact push-out for what is still short of the clearance.
@@ -546,7 +545,7 @@ class Dressing:
         if self.posed_pass:
             jobs["geometry"].result()
             dist, j = jobs["near"].result()
-            V, overlaps = self._posed_pass(V, k, dist, j, moved)
+            V, overlaps = self._posed_pass(V, k, dist, j)
         if self.exact_pass == "always" or (self.exact_pass == "auto" and overlaps):
             V = self._exact_pass(V, k)
         return V
@@ -559,12 +558,12 @@ class Dressing:
         return L, A[:, 3], _inv3(L)
 
     def _nearest_body_vertex(self, P, tree=None):
-        """(n,2) distances to and indices of the two nearest posed body vertices within
+        """(n,1) distance to and index of the nearest posed body vertex within
         the reach (inf and n beyond it), for the pose last given to :meth:`_posed_tree`
         (``tree``: its future, waited for first)."""
         if tree is not None:
             tree.result()
-        return self._surface.nearest(P, 2, self._posed_reach)
+        return self._surface.nearest(P, 1, self._posed_reach)
 
     def _exact_pass(self, V, k):
         """Optional global check (``exact_pass``): every vertex inside the posed body mesh
@@ -620,20 +619,19 @@ class Dressing:
             out[s] = Gs.reshape(-1, 3)
         return out
 
-    def _posed_pass(self, V, k, dist, j, moved):
-        """Step 5 (see the module docstring), given each vertex's two nearest posed body
-        vertices (:meth:`_nearest_body_vertex`) found before step 4 moved the vertices
-        ``moved`` (those are asked again if they pass the screen). Returns the moved V and
-        whether the posed body was seen intersecting itself near the garment."""
+    def _posed_pass(self, V, k, dist, j):
+        """Step 5 (see the module docstring), given each vertex's nearest posed body vertex
+        (:meth:`_nearest_body_vertex`, found before step 4 moved some vertices: it only
+        screens). Returns the moved V and whether the posed body was seen intersecting
+        itself near the garment."""
         S = self._posed_surface(k)
         B, Nv = S.points, S.vertex_normals
         j1 = np.minimum(j[:, 0], len(B) - 1)
         s = np.einsum("ij,ij->i", V - B[j1], Nv[j1])
         idx = np.flatnonzero(np.isfinite(dist[:, 0]) & (s < self._posed_screen))
-        nearest = j[idx]
-        fresh = np.flatnonzero(np.isin(idx, moved))
-        if len(fresh):
-            nearest[fresh] = self._nearest_body_vertex(V[idx[fresh]])[1]
+        # The two nearest vertices of the screened ones, where they are now (step 4 moved
+        # some after the worker's query).
+        nearest = S.nearest(V[idx], 2, self._posed_reach)[1]
         overlaps = False
         for it in range(4):
             if len(idx) == 0:
