@@ -72,7 +72,6 @@ class _PosedSurface:
         self._incidence = sp.csr_matrix(
             (np.ones(3 * m), (F.ravel(), np.repeat(np.arange(m), 3))), shape=(n_points, m)
         )
-        self._corners = tuple(np.ascontiguousarray(F[:, c]) for c in range(3))
         self.points = None
         self.conflicts = 0
         self.tree = None
