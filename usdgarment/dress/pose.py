@@ -42,12 +42,14 @@ pose (Sec. 6.2):
 5. *Posed pass* (``posed_pass``), against the posed body mesh itself (UsdSkel's points),
    for what the inverse skinning of step 4 misses in creases: a k-d tree of the posed
    body vertices (built per pose, 1.5 ms) screens the refined vertices (those less than
-   5 mm above the tangent plane of their nearest body vertex); each of those gets its
-   exact local signed distance (closest point on the one-rings of its two nearest body
-   vertices, angle-weighted pseudonormal sign: :class:`_PosedSurface`), and those inside
-   go out along the pseudonormal to the clearance (the displacements smoothed as in
-   step 4), then up to three rounds on what moved, straight to the closest point plus
-   the clearance.
+   3 mm above the tangent plane of their nearest body vertex; the largest value for a
+   vertex really inside was 1.1 mm over the examples); each of those gets its exact
+   local signed distance (closest point on the one-rings of its two nearest body
+   vertices, angle-weighted pseudonormal sign: :class:`_PosedSurface`), and those more
+   than 1 mm inside go out along the pseudonormal to the clearance (the displacements
+   smoothed as in step 4); then what was inside and what the smoothing moved near the
+   body is asked again, and whatever is still inside goes straight to its closest point
+   plus the clearance (outside there, unless the body intersects itself: step 6).
 6. *Exact pass* (``exact_pass``): the local sign of step 5 is exact on a closed manifold
    body that does not intersect itself. A posed body does intersect itself (the calf
    inside the thigh in a squat, the forearm in the upper arm at a bent elbow), and there
@@ -633,7 +635,7 @@ class Dressing:
         # some after the worker's query).
         nearest = S.nearest(V[idx], 2, self._posed_reach)[1]
         overlaps = False
-        for it in range(4):
+        for it in range(2):
             if len(idx) == 0:
                 break
             d, C, N = S.signed_distance(V[idx], k=2, nearest=nearest)
@@ -653,8 +655,10 @@ class Dressing:
                 sm = np.einsum("ij,ij->i", V[m] - B[j1[m]], Nv[j1[m]])
                 idx = np.union1d(rows, m[sm < self._posed_screen])
             else:
+                # At the closest point plus the clearance along its pseudonormal a vertex is
+                # outside, unless the body intersects itself there: step 6 then follows.
                 V[rows] = target
-                idx = rows
+                break
             nearest = None
         return V, overlaps
 
