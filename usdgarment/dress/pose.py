@@ -61,7 +61,7 @@ pose (Sec. 6.2):
 Set-up cost: skin-weight transfer for control points and refined vertices (exact closest
 triangles, each part's garment from its own body triangles: ``BodyPart.skin_faces``).
 Per-pose cost (``benchmarks/bench_dress.py``; the shirt, 11,742 fold vertices, 2 cores):
-21-22 ms median: the buckling-mesh evaluation (6 ms, panels of one grid shape stacked),
+19-22 ms median: the buckling-mesh evaluation (6 ms, panels of one grid shape stacked),
 a few matrix blends, one trilinear field lookup per refined vertex, the posed body's k-d
 tree, geometry and nearest-vertex query (on a worker thread, beside the evaluation) and
 step 5's local distances for the vertices near the body; a pose where the body intersects
