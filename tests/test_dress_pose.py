@@ -178,3 +178,12 @@ def test_gravity_makes_curtain_folds_keeping_thread_length(test_body, rest_field
     rest = _row_lengths(d1, d1.pattern_uv)
     ratio = _row_lengths(d1, d1.pose(0)) / rest
     assert 0.98 < ratio.min() and ratio.max() < 1.02, (ratio.min(), ratio.max())
+
+
+def test_pose_from_a_worker_thread(dressing, posed):
+    """pose() hands work to the shared pool; called from one of its workers it runs that
+    work itself (it would otherwise wait on itself) and gives the same points."""
+    from usdgarment._threads import pool
+
+    V = pool().submit(dressing.pose, 1).result(timeout=120)
+    np.testing.assert_array_equal(V, posed[1])

@@ -16,6 +16,18 @@ def test_split_rows_covers_the_range_in_order(monkeypatch):
     assert job.result(timeout=10) == [(0, 10)]
 
 
+def test_submit_from_a_worker_runs_at_once():
+    """A pool worker that submits (Dressing.pose called from one) would wait on itself."""
+
+    def inner():
+        first = threads.submit(lambda: 41)
+        failing = threads.submit(lambda: 1 / 0)
+        return first.result(timeout=1) + 1, type(failing.exception(timeout=1))
+
+    assert threads.pool().submit(inner).result(timeout=10) == (42, ZeroDivisionError)
+    assert threads.submit(lambda: 7).result(timeout=10) == 7
+
+
 def test_split_work_is_the_same_bit_for_bit(monkeypatch):
     """The closest-point kernel and the Eq. 1 fit give the same arrays in one block or in
     several (what makes the outputs independent of the machine's core count)."""

@@ -11,7 +11,7 @@ from __future__ import annotations
 import os
 import threading
 from collections.abc import Callable
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import Future, ThreadPoolExecutor
 from typing import TypeVar
 
 import numpy as np
@@ -31,12 +31,28 @@ def pool() -> ThreadPoolExecutor:
     return _POOL
 
 
+def _in_worker() -> bool:
+    return threading.current_thread().name.startswith(_PREFIX)
+
+
+def submit(fn: Callable[..., T], *args) -> Future:
+    """``pool().submit(fn, *args)``; from a pool worker (which must not wait on the pool)
+    ``fn`` runs at once and the future is returned done."""
+    if not _in_worker():
+        return pool().submit(fn, *args)
+    job: Future = Future()
+    try:
+        job.set_result(fn(*args))
+    except BaseException as error:  # handed to the caller through the future
+        job.set_exception(error)
+    return job
+
+
 def split_rows(fn: Callable[[int, int], T], n: int, min_rows: int) -> list[T]:
     """``[fn(a, b) for (a, b) in blocks]`` over up to ``THREADS`` blocks of ``range(n)``,
     each at least ``min_rows`` long, the first block on the calling thread (one block
     when called from a pool worker, which must not wait on the pool)."""
-    in_worker = threading.current_thread().name.startswith(_PREFIX)
-    parts = 1 if in_worker else max(1, min(THREADS, n // max(min_rows, 1)))
+    parts = 1 if _in_worker() else max(1, min(THREADS, n // max(min_rows, 1)))
     cuts = np.linspace(0, n, parts + 1).astype(np.int64)
     jobs = [pool().submit(fn, int(a), int(b)) for a, b in zip(cuts[1:-1], cuts[2:], strict=True)]
     return [fn(0, int(cuts[1]))] + [j.result() for j in jobs]

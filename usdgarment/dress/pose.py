@@ -78,7 +78,7 @@ import scipy.sparse as sp
 from numpy.typing import NDArray
 from scipy import ndimage
 
-from usdgarment._threads import pool
+from usdgarment._threads import submit
 from usdgarment.body.body import Body
 from usdgarment.body.distance_field import DistanceField
 from usdgarment.body.skinning import transfer_weights
@@ -510,10 +510,10 @@ class Dressing:
         """
         M = self._transforms(k)
         k = int(k)
-        jobs = {"frames": pool().submit(self._vertex_frames, M)}
+        jobs = {"frames": submit(self._vertex_frames, M)}
         if self.posed_pass:
-            jobs["tree"] = pool().submit(self._posed_tree, k)
-            jobs["geometry"] = pool().submit(self._posed_surface, k)
+            jobs["tree"] = submit(self._posed_tree, k)
+            jobs["geometry"] = submit(self._posed_surface, k)
         try:
             return self._pose(k, jobs)
         finally:  # no worker task outlives the call (it would write the next pose's state)
@@ -524,7 +524,7 @@ class Dressing:
         """Steps 1-6 for pose k, with :meth:`pose`'s worker jobs."""
         V = self._evaluate(self.control_points(k))
         if self.posed_pass:
-            jobs["near"] = pool().submit(self._nearest_body_vertex, V.copy(), jobs["tree"])
+            jobs["near"] = submit(self._nearest_body_vertex, V.copy(), jobs["tree"])
         L, t, Linv = jobs["frames"].result()
         q = np.einsum("nj,nji->ni", V - t, Linv)
         d = self.field.sample(q)
