@@ -28,6 +28,15 @@ def test_submit_from_a_worker_runs_at_once():
     assert threads.submit(lambda: 7).result(timeout=10) == 7
 
 
+def _same_in_1_and_4_threads(monkeypatch, compute):
+    monkeypatch.setattr(threads, "THREADS", 1)
+    one = compute()
+    monkeypatch.setattr(threads, "THREADS", 4)
+    many = compute()
+    for a, b in zip(one, many, strict=True):
+        assert np.array_equal(a, b)
+
+
 def test_split_work_is_the_same_bit_for_bit(monkeypatch):
     """The closest-point kernel and the Eq. 1 fit give the same arrays in one block or in
     several (what makes the outputs independent of the machine's core count)."""
@@ -48,12 +57,7 @@ def test_split_work_is_the_same_bit_for_bit(monkeypatch):
     tri = rng.integers(0, 500, 5000)
     monkeypatch.setattr(D, "_PARALLEL_PAIRS", 1000)
     monkeypatch.setattr(L, "_PARALLEL_ROWS", 100)
-    monkeypatch.setattr(threads, "THREADS", 1)
-    one = D._closest_on_triangles(P, tri, K)
-    monkeypatch.setattr(threads, "THREADS", 4)
-    many = D._closest_on_triangles(P, tri, K)
-    for a, b in zip(one, many, strict=True):
-        assert np.array_equal(a, b)
+    _same_in_1_and_4_threads(monkeypatch, lambda: D._closest_on_triangles(P, tri, K))
 
     import trimesh
 
@@ -64,9 +68,4 @@ def test_split_work_is_the_same_bit_for_bit(monkeypatch):
     R = ring_matrix(Fs, panels, np.zeros((0, 2), np.int64), len(Vs), 2)
     N = face_normals(Vs, Fs)
     for test in ("energy", "angle"):
-        monkeypatch.setattr(threads, "THREADS", 1)
-        one = L.fit_normals(N, R, test)
-        monkeypatch.setattr(threads, "THREADS", 4)
-        many = L.fit_normals(N, R, test)
-        for a, b in zip(one, many, strict=True):
-            assert np.array_equal(a, b)
+        _same_in_1_and_4_threads(monkeypatch, lambda: L.fit_normals(N, R, test))  # noqa: B023
