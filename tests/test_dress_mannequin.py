@@ -185,19 +185,11 @@ def test_elbow_bend_buckles_the_sleeve_over_several_rows(shirt, shirt_made):
     """bend_spread spreads the elbow's bend along the sleeve: in elbows_bent far more of
     the sleeves goes into the diamond mode than with the nearest body point's weights
     alone (which turn the sleeve about one row), and the rest pose is unchanged."""
-    from usdgarment.dress import Dressing
+    from usdgarment.output import dressing_of
 
     body, dr = shirt
     result, patterns = shirt_made
-    plain = Dressing(
-        result.garment,
-        patterns,
-        body,
-        result.field,
-        result.sketch.fabric,
-        parts=result.parts or None,
-        bend_spread=0.0,
-    )
+    plain = dressing_of(result, patterns, None, bend_spread=0.0)
     k = list(body.pose_names).index("elbows_bent")
     spread, alone = _diamond_fraction(dr, k), _diamond_fraction(plain, k)
     assert spread > 0.25 and spread > 1.5 * alone, (spread, alone)

@@ -183,8 +183,9 @@ def patterns_of(result: Result) -> tuple[list[Pattern], Packing]:
     return patterns, pack(patterns)
 
 
-def dressing_of(result: Result, patterns: list[Pattern], fabric: str | None):
-    """The buckling meshes fitted to the patterns and bound to the skeleton (Sec. 6)."""
+def dressing_of(result: Result, patterns: list[Pattern], fabric: str | None, **options):
+    """The buckling meshes fitted to the patterns and bound to the skeleton (Sec. 6);
+    ``options``: further ``Dressing`` keywords (``process`` uses the defaults)."""
     from usdgarment.dress import Dressing
 
     return Dressing(
@@ -194,6 +195,7 @@ def dressing_of(result: Result, patterns: list[Pattern], fabric: str | None):
         result.field,
         fabric or result.sketch.fabric,
         parts=result.parts or None,
+        **options,
     )
 
 

@@ -22,7 +22,6 @@ sys.path.insert(0, str(HERE.parents[1]))
 
 from usdgarment._resources import resource_dir  # noqa: E402
 from usdgarment.body.skinning import linear_blend_skin  # noqa: E402
-from usdgarment.dress import Dressing  # noqa: E402
 from usdgarment.output import dressing_of, patterns_of  # noqa: E402
 from usdgarment.pipeline import run  # noqa: E402
 from usdgarment.preview import render, save_png  # noqa: E402
@@ -73,16 +72,7 @@ def main(options: bool) -> None:
     if options:
         rows = []
         for kw in ({"subdiv": 4}, {"sleeve_push": 4.0}, {"subdiv": 4, "sleeve_push": 2.0}):
-            other = Dressing(
-                result.garment,
-                patterns,
-                body,
-                result.field,
-                result.sketch.fabric,
-                parts=result.parts or None,
-                **kw,
-            )
-            rows.append(_views(other, body))
+            rows.append(_views(dressing_of(result, patterns, None, **kw), body))
         save_png(HERE / "longsleeve_options.png", np.concatenate(rows, axis=0))
 
 

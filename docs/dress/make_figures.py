@@ -17,7 +17,7 @@ sys.path.insert(0, str(HERE.parents[1] / "benchmarks"))
 from bench_dress import _inputs  # noqa: E402
 
 from usdgarment.body.skinning import linear_blend_skin  # noqa: E402
-from usdgarment.dress import Dressing  # noqa: E402
+from usdgarment.output import dressing_of  # noqa: E402
 from usdgarment.preview import render, save_png  # noqa: E402
 
 SKIN, CLOTH = (0.85, 0.74, 0.62), (0.35, 0.55, 0.9)
@@ -57,15 +57,7 @@ def _dress(name, **options):
     result, pats = _inputs(name)
 
     def make(**kw):
-        return Dressing(
-            result.garment,
-            pats,
-            result.body,
-            result.field,
-            result.sketch.fabric,
-            parts=result.parts or None,
-            **kw,
-        )
+        return dressing_of(result, pats, None, **kw)
 
     return result.body, make(**options), make
 
