@@ -52,6 +52,11 @@ class SurfacePoints(NamedTuple):
     distance: NDArray[np.float64]
 
 
+def _flat_index(ijk: NDArray[np.int64], strides: NDArray[np.int64]) -> NDArray[np.int64]:
+    """Flat grid index of (k,3) integer sample coordinates (an integer matmul is slow)."""
+    return ijk[:, 0] * int(strides[0]) + ijk[:, 1] * int(strides[1]) + ijk[:, 2] * int(strides[2])
+
+
 def _triangle_constants(V: NDArray[np.float64], F: NDArray[np.int64]) -> NDArray[np.float64]:
     """(m,12) per triangle: A, B - A, C - A and the dot products ab.ab, ab.ac, ac.ac."""
     A = V[F[:, 0]]
@@ -617,8 +622,7 @@ class DistanceField:
         u = np.clip((P - self._origin) / self._voxel, 0.0, shape - 1)
         i0 = np.minimum(np.floor(u).astype(np.int64), shape - 2)
         t = u - i0
-        s0, s1, s2 = (int(x) for x in self._strides)
-        base = i0[:, 0] * s0 + i0[:, 1] * s1 + i0[:, 2] * s2
+        base = _flat_index(i0, self._strides)
         offsets = np.array(
             [
                 a * self._strides[0] + b * self._strides[1] + c
@@ -751,7 +755,6 @@ def _rasterise_band(
     # Chunk boundaries so that each chunk holds about _CHUNK_PAIRS pairs.
     cuts = np.searchsorted(ends, np.arange(_CHUNK_PAIRS, ends[-1], _CHUNK_PAIRS))
     starts_chunk = np.unique(np.concatenate([[0], cuts + 1, [F.shape[0]]]))
-
     for a, b in zip(starts_chunk[:-1], starts_chunk[1:], strict=True):
         c = counts[a:b]
         tri = np.repeat(np.arange(a, b), c)
@@ -765,7 +768,7 @@ def _rasterise_band(
         ijk = lo[tri] + np.stack([ix, iy, iz], axis=1)
         X = origin + voxel * ijk
         dist = np.sqrt(_closest_on_triangles(X, tri, K)[3])
-        lin = ijk[:, 0] * strides[0] + ijk[:, 1] * strides[1] + ijk[:, 2] * strides[2]
+        lin = _flat_index(ijk, strides)
         np.minimum.at(best_d, lin, dist)
         win = dist == best_d[lin]
         best_t[lin[win]] = tri[win]
@@ -798,7 +801,7 @@ def _refine(
             for step in (-1, 1):
                 nb = ijk.copy()
                 nb[:, axis] = np.clip(nb[:, axis] + step, 0, shape[axis] - 1)
-                cand = tri[nb @ strides]
+                cand = tri[_flat_index(nb, strides)]
                 test = np.flatnonzero(cand != tri[rows])
                 d2 = _closest_on_triangles(X[test], cand[test], K)[3]
                 better = d2 < best[test]
