@@ -677,8 +677,8 @@ class BucklingMesh:
     @classmethod
     def stack(cls, meshes: list[BucklingMesh]) -> BucklingMesh:
         """One object evaluating several meshes of the same topology (control shape,
-        periodicity, subdiv, filter, tension) at once: ``stack(ms)._modes(P)`` with P
-        (len(ms), nr, nc, 3) gives, mesh by mesh, what each ``evaluate_modes`` gives."""
+        periodicity, subdiv, filter, tension) at once: ``stack(ms).evaluate_many(P)`` with
+        P (len(ms), nr, nc, 3) gives, mesh by mesh, what each ``evaluate`` gives."""
         first = meshes[0]
         if any(m._topology() != first._topology() for m in meshes):
             raise ValueError("stack: the meshes differ in topology")
