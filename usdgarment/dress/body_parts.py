@@ -93,15 +93,20 @@ def _dominant_joints(body: Body) -> NDArray[np.int64]:
 
 
 def _skin_faces(
-    name: str, body: Body, cats: list[str], short: list[str], dominant: NDArray[np.int64]
+    name: str,
+    body: Body,
+    cats: list[str],
+    short: list[str],
+    dominant: NDArray[np.int64],
+    children: dict[int, list[int]],
 ) -> NDArray[np.int64]:
     """Rule 4: the body triangles part ``name`` may take skin weights from (``dominant``:
-    each body vertex's joint of largest weight)."""
+    each body vertex's joint of largest weight; ``children``: each joint's children)."""
     if name == "torso":
         banned = np.array([c.startswith("arm") for c in cats])[dominant]
         pos = body.bind_transforms[:, 3, :3]
         for j, n in enumerate(short):
-            kids = [c for c, par in enumerate(body.joint_parents) if par == j]
+            kids = children.get(j, [])
             if "upperarm" not in n.lower() or not kids:
                 continue
             bone = pos[kids[0]] - pos[j]
@@ -218,6 +223,6 @@ def body_parts(garment: GarmentMesh, body: Body) -> tuple[BodyPart, ...]:
             if np.linalg.norm(axis) < 1e-9:
                 axis = np.array([0.0, 1.0, 0.0])
             joints = tuple(int(j) for j in js)
-        skin = _skin_faces(name, body, cats, short, dominant)
+        skin = _skin_faces(name, body, cats, short, dominant, children)
         parts.append(BodyPart(name, panels, axis / np.linalg.norm(axis), joints, skin))
     return tuple(parts)
