@@ -616,23 +616,6 @@ class DistanceField:
         return P
 
     # ------------------------------------------------------------------ internals
-    def _corners(self, P: NDArray[np.float64]) -> tuple[NDArray[np.int64], NDArray[np.float64]]:
-        """Flat indices (k,8) of the cell corners around P (clamped) and local coords (k,3)."""
-        shape = np.array(self._grid.shape)
-        u = np.clip((P - self._origin) / self._voxel, 0.0, shape - 1)
-        i0 = np.minimum(np.floor(u).astype(np.int64), shape - 2)
-        t = u - i0
-        base = _flat_index(i0, self._strides)
-        offsets = np.array(
-            [
-                a * self._strides[0] + b * self._strides[1] + c
-                for a in (0, 1)
-                for b in (0, 1)
-                for c in (0, 1)
-            ]
-        )
-        return base[:, None] + offsets[None, :], t
-
     def _sample(self, P: NDArray[np.float64]) -> NDArray[np.float64]:
         if P.shape[0] > _CHUNK_POINTS:  # bounded temporaries, cache-friendly gathers
             return np.concatenate(
@@ -641,12 +624,25 @@ class DistanceField:
                     for a in range(0, P.shape[0], _CHUNK_POINTS)
                 ]
             )
-        corners, t = self._corners(P)
-        values = self._flat[corners].reshape(-1, 2, 2, 2)
-        tx, ty, tz = t[:, 0, None, None], t[:, 1, None], t[:, 2:]
-        yz = values[:, 0] * (1.0 - tx) + values[:, 1] * tx
-        z = yz[:, 0] * (1.0 - ty) + yz[:, 1] * ty
-        d = z[:, 0] * (1.0 - tz[:, 0]) + z[:, 1] * tz[:, 0]
+        # Trilinear in the cell around P (clamped to the box), x first, then y, then z.
+        shape = np.array(self._grid.shape)
+        u = np.clip((P - self._origin) / self._voxel, 0.0, shape - 1)
+        i0 = np.minimum(np.floor(u).astype(np.int64), shape - 2)
+        t = u - i0
+        s0, s1 = int(self._strides[0]), int(self._strides[1])
+        base = _flat_index(i0, self._strides)
+        tx, ty, tz = t[:, 0], t[:, 1], t[:, 2]
+        ux, uy = 1.0 - tx, 1.0 - ty
+        # Corner (a, b, c) is v[4a + 2b + c].
+        v = [
+            self._flat[base + (a * s0 + b * s1 + c)]
+            for a in (0, 1)
+            for b in (0, 1)
+            for c in (0, 1)
+        ]
+        z0 = (v[0] * ux + v[4] * tx) * uy + (v[2] * ux + v[6] * tx) * ty
+        z1 = (v[1] * ux + v[5] * tx) * uy + (v[3] * ux + v[7] * tx) * ty
+        d = z0 * (1.0 - tz) + z1 * tz
         lo, hi = self.bounds
         out = np.flatnonzero(np.any((P < lo) | (P > hi), axis=1))
         if out.size == 0:
