@@ -108,6 +108,19 @@ def _cross(a: NDArray, b: NDArray) -> NDArray:
     return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
 
 
+def _central(X: NDArray, axis: int, periodic: bool) -> NDArray:
+    """X[i + 1] - X[i - 1] over ``axis``, wrapped or one-sided at the ends (the same
+    numbers as indexing with clamped or wrapped neighbours, without the gathers)."""
+    if periodic:
+        return np.roll(X, -1, axis) - np.roll(X, 1, axis)
+    X = np.moveaxis(X, axis, 0)
+    out = np.empty_like(X)
+    np.subtract(X[2:], X[:-2], out=out[1:-1])
+    np.subtract(X[1], X[0], out=out[0])
+    np.subtract(X[-1], X[-2], out=out[-1])
+    return np.moveaxis(out, 0, axis)
+
+
 def _unit(x: NDArray, fallback: NDArray) -> NDArray:
     n = _norm(x)[..., None]
     bad = n < _EPS
@@ -256,17 +269,17 @@ class BucklingMesh:
         tv = I / s - ci
         cj = np.minimum(J // s, ncell_u - 1)
         tu = J / s - cj
-        self._ci0, self._ci1 = ci, ci + 1
         self._cj0, self._cj1 = cj, (cj + 1) % nc
-        self._Hv = _hermite(tv)  # (4, NR)
+        # The v-pass's Hermite weights, (NR, 2 nr) on the rows of C and of its tangents m.
+        Hv = _hermite(tv)
+        self._hermite_v = sp.csr_matrix(
+            (
+                Hv[[0, 2, 1, 3]].T.ravel(),
+                (np.repeat(I, 4), np.stack([ci, ci + 1, nr + ci, nr + ci + 1], 1).ravel()),
+            ),
+            shape=(NR, 2 * nr),
+        )
         self._Hu = _hermite(tu)  # (4, NC)
-        Jg = np.arange(NC)
-        if periodic:
-            self._Jm, self._Jp, self._fU = (Jg - 1) % NC, (Jg + 1) % NC, 1.0
-        else:
-            self._Jm, self._Jp = np.maximum(Jg - 1, 0), np.minimum(Jg + 1, NC - 1)
-            self._fU = 1.0
-        self._Im, self._Ip = np.maximum(I - 1, 0), np.minimum(I + 1, NR - 1)
 
         X = J / (2.0 * s)
         Y = I / (2.0 * s)
@@ -377,6 +390,11 @@ class BucklingMesh:
         gi = 2 * ppr[:, None] + T[:, :, 1].astype(np.int64)
         gj = 2 * ppc[:, None] + T[:, :, 0].astype(np.int64)
         self._didx = self._node(gi, gj)
+        nv = len(self._didx)
+        self._diamond = sp.csr_matrix(
+            (self._dw.ravel(), (np.repeat(np.arange(nv), 3), self._didx.ravel())),
+            shape=(nv, self.control_shape[0] * self.control_shape[1]),
+        )
 
     def _build_blend(self, NR, NC, ci, tv, cj, tu):
         nr, nc = self.control_shape
@@ -462,9 +480,14 @@ class BucklingMesh:
         return _cross(du, dv)
 
     def _grid_normals_raw(self, Ps):
-        du = Ps[..., self._Jp, :] - Ps[..., self._Jm, :]
-        dv = Ps[..., self._Ip, :, :] - Ps[..., self._Im, :, :]
-        return _cross(du, dv)
+        return _cross(_central(Ps, -2, self.periodic), _central(Ps, -3, False))
+
+    @staticmethod
+    def _along(A, X, axis):
+        """The (m, n) sparse A applied to X over its (negative) ``axis`` of length n."""
+        Xt = np.moveaxis(X, axis, 0)
+        Y = A @ Xt.reshape(Xt.shape[0], -1)
+        return np.ascontiguousarray(np.moveaxis(Y.reshape(A.shape[0], *Xt.shape[1:]), 0, axis))
 
     def _tension(self, d, d0):
         return np.clip(self.tension_gain * (d / d0 - 1.0), -0.5, 1.0)
@@ -483,13 +506,7 @@ class BucklingMesh:
         m = ((1.0 - tau) * self._fv[:, None])[..., None] * (
             C[..., self._ip, :, :] - C[..., self._im, :, :]
         )
-        H = self._Hv
-        return (
-            H[0][:, None, None] * C[..., self._ci0, :, :]
-            + H[1][:, None, None] * m[..., self._ci0, :, :]
-            + H[2][:, None, None] * C[..., self._ci1, :, :]
-            + H[3][:, None, None] * m[..., self._ci1, :, :]
-        )
+        return self._along(self._hermite_v, np.concatenate([C, m], axis=-3), -3)
 
     def _smooth(self, G):
         # Padding an open border by linear extrapolation (2 g0 - g1) makes the filter
@@ -523,11 +540,14 @@ class BucklingMesh:
         target = _norm(np.diff(Vraw, axis=-3)).reshape(blocks).sum(axis=-2)
         dB = np.diff(base, axis=-3).reshape(blocks + (3,))
         dD = np.diff(D, axis=-3).reshape(blocks + (3,))
+        # |dB + k dD|^2 = bb + k (2 bd + k dd): the Newton steps need three dot products only.
+        bb = np.einsum("...k,...k->...", dB, dB)
+        bd = np.einsum("...k,...k->...", dB, dD)
+        dd = np.einsum("...k,...k->...", dD, dD)
         k = np.ones((*lead, pr, 1, NC))
         for _ in range(self.length_iterations):
-            dV = dB + k[..., None] * dD
-            seg = _norm(dV)
-            dseg = np.einsum("...k,...k->...", dV, dD) / np.maximum(seg, _EPS)
+            seg = np.sqrt(np.maximum(bb + k * (2.0 * bd + k * dd), 0.0))
+            dseg = (bd + k * dd) / np.maximum(seg, _EPS)
             step = (target - seg.sum(axis=-2)) / np.maximum(dseg.sum(axis=-2), _EPS)
             k = np.clip(k + step[..., None, :], 0.0, _K_MAX)
         centres = s2 * np.arange(pr) + 0.5 * s2
@@ -606,7 +626,7 @@ class BucklingMesh:
         Qf = P.reshape(*lead, nr * nc, 3).copy()
         Ncf = Nc.reshape(*lead, nr * nc, 3)
         Qf[..., self._white_idx, :] -= self._depth[..., None] * Ncf[..., self._white_idx, :]
-        Pd = np.einsum("vk,...vkc->...vc", self._dw, Qf[..., self._didx, :])
+        Pd = self._along(self._diamond, Qf, -2)
 
         Pf = P.reshape(*lead, nr * nc, 3)
         nd = self._pn
@@ -639,10 +659,7 @@ class BucklingMesh:
         hA = np.where(theta > 0, h, 0.0)
         hB = np.where(theta < 0, h, 0.0)
 
-        X = np.stack([alpha_p, hA, hB], axis=-1)  # (..., patches, 3)
-        npatch = X.shape[-2]
-        coef = self._blend @ np.moveaxis(X, -2, 0).reshape(npatch, -1)
-        coef = np.moveaxis(coef.reshape(NR * NC, *lead, 3), 0, -2)
+        coef = self._along(self._blend, np.stack([alpha_p, hA, hB], axis=-1), -2)
         alpha, beta = coef[..., 0], coef[..., 1] * self._fA + coef[..., 2] * self._fB
 
         Ns = _unit(self._grid_normals_raw(Ps), self._N0).reshape(*lead, NR * NC, 3)
