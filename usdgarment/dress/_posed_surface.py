@@ -105,11 +105,11 @@ class _PosedSurface:
         )
 
     def nearest(
-        self, P: NDArray[np.float64], k: int = 1, reach: float = np.inf
+        self, P: NDArray[np.float64], k: int = 1, reach: float = np.inf, workers: int = 1
     ) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
         """(n,k) distances (cm) to and indices of the k nearest posed vertices within
-        ``reach`` (inf and ``n_points`` beyond it)."""
-        dist, j = self.tree.query(P, k=k, distance_upper_bound=reach)
+        ``reach`` (inf and ``n_points`` beyond it), on ``workers`` threads."""
+        dist, j = self.tree.query(P, k=k, distance_upper_bound=reach, workers=workers)
         dist = np.asarray(dist).reshape(len(P), k)
         j = np.asarray(j).reshape(len(P), k)
         found = j < len(self._used)

@@ -78,7 +78,7 @@ import scipy.sparse as sp
 from numpy.typing import NDArray
 from scipy import ndimage
 
-from usdgarment._threads import submit
+from usdgarment._threads import THREADS, submit
 from usdgarment.body.body import Body
 from usdgarment.body.distance_field import DistanceField
 from usdgarment.body.skinning import transfer_weights
@@ -523,8 +523,6 @@ class Dressing:
     def _pose(self, k, jobs):
         """Steps 1-6 for pose k, with :meth:`pose`'s worker jobs."""
         V = self._evaluate(self.control_points(k))
-        if self.posed_pass:
-            jobs["near"] = submit(self._nearest_body_vertex, V.copy(), jobs["tree"])
         L, t, Linv = jobs["frames"].result()
         q = np.einsum("nj,nji->ni", V - t, Linv)
         d = self.field.sample(q)
@@ -545,9 +543,9 @@ class Dressing:
             V[moved] += np.einsum("nj,nji->ni", q2 - q[moved], L[moved])
         overlaps = True
         if self.posed_pass:
+            jobs["tree"].result()
             jobs["geometry"].result()
-            dist, j = jobs["near"].result()
-            V, overlaps = self._posed_pass(V, k, dist, j)
+            V, overlaps = self._posed_pass(V, k)
         if self.exact_pass == "always" or (self.exact_pass == "auto" and overlaps):
             V = self._exact_pass(V, k)
         return V
@@ -558,14 +556,6 @@ class Dressing:
         A = _blend(self._v_W, M)
         L = A[:, :3]
         return L, A[:, 3], _inv3(L)
-
-    def _nearest_body_vertex(self, P, tree=None):
-        """(n,1) distance to and index of the nearest posed body vertex within
-        the reach (inf and n beyond it), for the pose last given to :meth:`_posed_tree`
-        (``tree``: its future, waited for first)."""
-        if tree is not None:
-            tree.result()
-        return self._surface.nearest(P, 1, self._posed_reach)
 
     def _exact_pass(self, V, k):
         """Optional global check (``exact_pass``): every vertex inside the posed body mesh
@@ -621,18 +611,18 @@ class Dressing:
             out[s] = Gs.reshape(-1, 3)
         return out
 
-    def _posed_pass(self, V, k, dist, j):
-        """Step 5 (see the module docstring), given each vertex's nearest posed body vertex
-        (:meth:`_nearest_body_vertex`, found before step 4 moved some vertices: it only
-        screens). Returns the moved V and whether the posed body was seen intersecting
+    def _posed_pass(self, V, k):
+        """Step 5 (see the module docstring) on pose k's posed body (its geometry and k-d
+        tree set). Returns the moved V and whether the posed body was seen intersecting
         itself near the garment."""
         S = self._posed_surface(k)
         B, Nv = S.points, S.vertex_normals
+        # All cores: the worker thread has finished the posed body by now.
+        dist, j = S.nearest(V, 1, self._posed_reach, workers=THREADS)
         j1 = np.minimum(j[:, 0], len(B) - 1)
         s = np.einsum("ij,ij->i", V - B[j1], Nv[j1])
         idx = np.flatnonzero(np.isfinite(dist[:, 0]) & (s < self._posed_screen))
-        # The two nearest vertices of the screened ones, where they are now (step 4 moved
-        # some after the worker's query).
+        # The two nearest vertices of the screened ones.
         nearest = S.nearest(V[idx], 2, self._posed_reach)[1]
         overlaps = False
         for it in range(2):
