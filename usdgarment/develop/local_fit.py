@@ -151,10 +151,13 @@ def fit_normals(
 ) -> LocalFit:
     """Eq. 1 for every row of the 0/1 neighbourhood matrix ``R`` (m,m); see local_fit."""
     m = len(normals)
-    k = np.asarray(R.sum(axis=1)).ravel()
     outer = (normals[:, :, None] * normals[:, None, :]).reshape(m, 9)
-    M = (R @ outer).reshape(m, 3, 3) / k[:, None, None]
-    mu = (R @ normals) / k[:, None]
+    # One pass over R for the neighbourhood sums of n nᵀ, n and 1 (column by column the
+    # same sums as three products).
+    S = R @ np.concatenate([outer, normals, np.ones((m, 1))], axis=1)
+    k = S[:, 12]
+    M = S[:, :9].reshape(m, 3, 3) / k[:, None, None]
+    mu = S[:, 9:12] / k[:, None]
     M = 0.5 * (M + M.transpose(0, 2, 1))
     C = M - mu[:, :, None] * mu[:, None, :]
 
@@ -248,25 +251,31 @@ def _sphere_quadratic_min(
         return _sphere_quadratic_min_impl(M, b, np.linalg.eigh(M) if eig is None else eig)
 
 
+def _sum3(x):
+    """``x.sum(axis=1)`` for (m, 3) rows, added in the same order (the same numbers), without
+    numpy's slow reduction over a short last axis."""
+    return (x[:, 0] + x[:, 1]) + x[:, 2]
+
+
 def _sphere_quadratic_min_impl(M, b, eig):
     m_eig, Q = eig
     beta = np.einsum("mji,mj->mi", Q, b)
     beta2 = beta**2
-    bnorm = np.sqrt(beta2.sum(axis=1))
+    bnorm = np.sqrt(_sum3(beta2))
     gap = m_eig - m_eig[:, :1]
     hi = np.log(np.maximum(bnorm, 1e-300)) + 1e-12
     lo = hi - 80.0
     for _ in range(_BISECTIONS):
         mid = 0.5 * (lo + hi)
         t = np.exp(mid)[:, None] + gap
-        too_long = np.sum(beta2 / t**2, axis=1) > 1.0
+        too_long = _sum3(beta2 / (t * t)) > 1.0
         lo = np.where(too_long, mid, lo)
         hi = np.where(too_long, hi, mid)
     t0, t_hi = np.exp(lo), np.exp(hi)
     for _ in range(_NEWTON):
         t = t0[:, None] + gap
-        s = np.sum(beta2 / t**2, axis=1)
-        ds = np.sum(beta2 / t**3, axis=1)
+        s = _sum3(beta2 / (t * t))
+        ds = _sum3(beta2 / t**3)
         ok = (s > 0) & (ds > 0)
         s_safe = np.where(ok, s, 1.0)
         g = 1.0 / np.sqrt(s_safe) - 1.0
