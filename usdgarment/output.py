@@ -7,6 +7,7 @@ mesh, checker material), ``folds.usda`` (folds points per pose), ``scene.usda``
 """
 
 import os
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -86,15 +87,14 @@ def write_outputs(
     g = result.garment
     with progress.stage("patterns"):
         patterns, packing = patterns_of(result)
-        (outdir / "patterns").mkdir()
-        for pt in patterns:
-            write_svg(pt, outdir / "patterns" / f"{pt.name}.svg")
-        write_pdf(patterns, outdir / "patterns" / "all.pdf")
-        (outdir / "textures").mkdir()
-        write_checker(outdir / "textures" / "checker.png")
-
-    with progress.stage("folds", f"{len(result.body.times)} poses"):
-        folds_mesh, folds_points, pose_rows = _folds(result, patterns, packing, fabric)
+    # The printable files (mostly Python: the PDF's 50-odd tiles) are written on their own
+    # thread while the folds are computed (mostly numpy, which lets go of the GIL).
+    with ThreadPoolExecutor(1, thread_name_prefix="usdgarment-files") as files:
+        written = files.submit(_pattern_files, patterns, outdir)
+        with progress.stage("folds", f"{len(result.body.times)} poses"):
+            folds_mesh, folds_points, pose_rows = _folds(result, patterns, packing, fabric)
+        with progress.stage("patterns", "files"):
+            written.result()
     folds_times = result.body.times
 
     with progress.stage("write usd"):
@@ -171,6 +171,16 @@ def write_outputs(
     }
     write_report(outdir / "report.json", report)
     return report
+
+
+def _pattern_files(patterns: list[Pattern], outdir: Path) -> None:
+    """patterns/*.svg, patterns/all.pdf and textures/checker.png."""
+    (outdir / "patterns").mkdir()
+    for pt in patterns:
+        write_svg(pt, outdir / "patterns" / f"{pt.name}.svg")
+    write_pdf(patterns, outdir / "patterns" / "all.pdf")
+    (outdir / "textures").mkdir()
+    write_checker(outdir / "textures" / "checker.png")
 
 
 def patterns_of(result: Result) -> tuple[list[Pattern], Packing]:
