@@ -160,7 +160,10 @@ def _closest_points(
     k = K[tri]
     Q = k[:, 0:3] + v[:, None] * k[:, 3:6] + w[:, None] * k[:, 6:9]
     bary = np.stack([1.0 - v - w, v, w], axis=1)
-    return Q, np.linalg.norm(P - Q, axis=1), bary, feature
+    D = P - Q
+    # |D| summed in np.linalg.norm's order (the same numbers), without its reduction.
+    dist = np.sqrt((D[:, 0] * D[:, 0] + D[:, 1] * D[:, 1]) + D[:, 2] * D[:, 2])
+    return Q, dist, bary, feature
 
 
 def _pseudonormals(
