@@ -103,3 +103,37 @@ def test_bad_options_are_exit_2_before_any_work(tmp_path, capsys, args, message)
     err = capsys.readouterr().err
     assert message in err and "pantleg.usda" in err
     assert not out.exists()
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--gravity", "2"], "folds option gravity must be in [0, 1], got 2.0"),
+        (["--bend-spread", "-1"], "folds option bend_spread must be >= 0 cm"),
+        (["--sleeve-push", "nan"], "folds option sleeve_push must be finite"),
+    ],
+)
+def test_bad_folds_flags_are_exit_2_before_any_work(tmp_path, capsys, args, message):
+    from usdgarment._resources import resource_dir
+
+    example = resource_dir("examples") / "pantleg" / "pantleg.usda"
+    bake = ["bake", str(example), "--frames", "1-2", "-o"]
+    for command in (["process", str(example), "-o"], bake):
+        out = tmp_path / "out"
+        assert main([*command, str(out), "-q", *args]) == 2
+        assert message in capsys.readouterr().err
+        assert not out.exists()
+
+
+def test_folds_flags_are_parsed_for_process_and_bake():
+    from usdgarment.cli import _folds_options, _parser
+
+    args = _parser().parse_args(
+        ["process", "-o", "x", "--gravity", "0.5", "--sleeve-push", "3", "--exact-pass", "never"]
+    )
+    assert _folds_options(args) == {"gravity": 0.5, "sleeve_push": 3.0, "exact_pass": "never"}
+    args = _parser().parse_args(["bake", "--frames", "1", "-o", "x", "--bend-spread", "0"])
+    assert _folds_options(args) == {"bend_spread": 0.0}
+    with pytest.raises(SystemExit) as stop:
+        _parser().parse_args(["process", "--exact-pass", "sometimes"])
+    assert stop.value.code == 2

@@ -3,6 +3,7 @@ bundled example) meets the OUTDIR contract, validates, is deterministic, and bak
 assemble gives the single-pass folds."""
 
 import json
+import re
 from pathlib import Path
 
 import numpy as np
@@ -165,3 +166,56 @@ def test_assemble_names_missing_frames(tmp_path):
     (frames / "folds.0001.usda").rename(frames / "folds.0003.usda")
     with pytest.raises(InputError, match="frames 1, 2 are missing"):
         assemble(frames, quiet=True)
+
+
+def test_folds_options_reach_the_folds_the_report_and_bake(outdir, tmp_path):
+    """``process(folds=...)`` (the CLI's --bend-spread, --exact-pass, ...) changes the posed
+    folds, is recorded in report.json and garment.usda, and ``bake`` with the same options
+    gives those folds."""
+    options = {"bend_spread": 0.0, "exact_pass": "always"}
+    out = tmp_path / "out"
+    report = process(EXAMPLE, out, quiet=True, folds=options)
+    assert report["folds"] == {
+        "gravity": 0.0,
+        "sleeve_push": 0.0,
+        "bend_spread": 0.0,
+        "exact_pass": "always",
+    }
+    garment = Usd.Stage.Open(str(out / "garment.usda"))
+    custom = garment.GetDefaultPrim().GetCustomData()
+    assert custom["usdgarment"]["folds"]["bend_spread"] == 0.0
+    default = json.loads((outdir / "report.json").read_text())["folds"]
+    assert default["bend_spread"] == 6.0 and default["exact_pass"] == "auto"
+    assert all(p["penetrating_vertices"] == 0 for p in report["poses"])
+
+    knees = next(p["time"] for p in report["poses"] if p["name"] == "knees_bent")
+    points = {}
+    for name, folder in (("default", outdir), ("options", out)):
+        stage = Usd.Stage.Open(str(folder / "folds.usda"))
+        attr = stage.GetPrimAtPath("/Garment/Folds").GetAttribute("points")
+        points[name] = np.asarray(attr.Get(knees))
+    # The knee bend is no longer spread along the leg: the folds move by centimetres.
+    assert np.abs(points["options"] - points["default"]).max() > 1.0
+
+    frames = tmp_path / "frames"
+    (path,) = bake(EXAMPLE, frames, (knees, knees), quiet=True, folds=options)
+    baked_stage = Usd.Stage.Open(str(path))
+    baked = baked_stage.GetPrimAtPath("/Garment/Folds").GetAttribute("points")
+    np.testing.assert_array_equal(np.asarray(baked.Get(knees)), points["options"])
+
+
+def test_bad_folds_options_are_input_errors_before_any_work(tmp_path):
+    from usdgarment.errors import InputError
+
+    for options, message in (
+        ({"gravity": 2.0}, "gravity must be in [0, 1]"),
+        ({"bend_spread": -1.0}, "bend_spread must be >= 0"),
+        ({"sleeve_push": float("nan")}, "sleeve_push must be finite"),
+        ({"exact_pass": "sometimes"}, "exact_pass must be 'auto', 'always' or 'never'"),
+        ({"gravty": 0.5}, "unknown folds option(s) ['gravty']"),
+    ):
+        with pytest.raises(InputError, match=re.escape(message)):
+            process(EXAMPLE, tmp_path / "out", quiet=True, folds=options)
+        with pytest.raises(InputError, match=re.escape(message)):
+            bake(EXAMPLE, tmp_path / "frames", (1, 2), quiet=True, folds=options)
+    assert not (tmp_path / "out").exists() and not (tmp_path / "frames").exists()

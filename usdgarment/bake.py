@@ -10,6 +10,7 @@ points as the single-pass ``folds.usda`` of ``process``.
 
 import os
 import tempfile
+from collections.abc import Mapping
 from pathlib import Path
 
 import numpy as np
@@ -44,13 +45,19 @@ def bake(
     fabric: str | None = None,
     sketch: str | None = None,
     quiet: bool = False,
+    folds: Mapping[str, object] | None = None,
 ) -> list[Path]:
-    """Bake the folds of every pose time code in ``frames`` into ``outdir``; return the files."""
-    from usdgarment.output import dressing_of, patterns_of
+    """Bake the folds of every pose time code in ``frames`` into ``outdir``; return the files.
+
+    ``folds``: the folds options (as for ``process``, whose folds these frames then equal).
+    """
+    from usdgarment.output import check_folds, dressing_of, patterns_of
     from usdgarment.pipeline import run
     from usdgarment.usd.clips import FRAME_FILE
     from usdgarment.usd.write_garment import write_folds
 
+    folds = dict(folds or {})
+    check_folds(folds)
     progress = Progress(quiet=quiet)
     result = run(
         input_path, iterations=iterations, sketch=sketch, fabric=fabric, progress=progress
@@ -70,7 +77,7 @@ def bake(
     with progress.stage("patterns"):
         patterns, _ = patterns_of(result)
     with progress.stage("folds setup"):
-        dressing = dressing_of(result, patterns, fabric)
+        dressing = dressing_of(result, patterns, fabric, **folds)
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
     written = []

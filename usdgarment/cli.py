@@ -34,6 +34,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--fabric", default=None, help="fabric name (see usdgarment fabrics)")
     p.add_argument("--sketch", default=None, help="name or path of the GarmentSketch to use")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress on stderr")
+    _folds_arguments(p)
 
     p = sub.add_parser("inspect", help="what a stage holds: body, joints, poses, sketches")
     p.add_argument("input", type=Path)
@@ -50,6 +51,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--fabric", default=None)
     p.add_argument("--sketch", default=None)
     p.add_argument("-q", "--quiet", action="store_true")
+    _folds_arguments(p)
 
     p = sub.add_parser("assemble", help="join baked frames into value clips (folds.usda)")
     p.add_argument("folder", type=Path, help="folder written by bake")
@@ -58,6 +60,47 @@ def _parser() -> argparse.ArgumentParser:
 
     sub.add_parser("fabrics", help="list the fabric library")
     return parser
+
+
+def _folds_arguments(p: argparse.ArgumentParser) -> None:
+    """The posed folds' options (usdgarment.dress.Dressing), shared by process and bake."""
+    g = p.add_argument_group("folds (Sec. 6.2)")
+    g.add_argument(
+        "--gravity",
+        type=float,
+        default=None,
+        metavar="G",
+        help="0-1: loose parts pulled towards the body's axis by G times their gap (0)",
+    )
+    g.add_argument(
+        "--sleeve-push",
+        type=float,
+        default=None,
+        metavar="CM",
+        help="cuffs slid up the arm by CM, compressing the sleeves into diamonds (0)",
+    )
+    g.add_argument(
+        "--bend-spread",
+        type=float,
+        default=None,
+        metavar="CM",
+        help="length over which a limb's bend is spread along sleeves and legs (6)",
+    )
+    g.add_argument(
+        "--exact-pass",
+        choices=("auto", "always", "never"),
+        default=None,
+        help="exact winding-number collision pass per pose (auto: where the body "
+        "intersects itself)",
+    )
+
+
+def _folds_options(args: argparse.Namespace) -> dict:
+    return {
+        name: getattr(args, name)
+        for name in ("gravity", "sleeve_push", "bend_spread", "exact_pass")
+        if getattr(args, name) is not None
+    }
 
 
 def _run(args: argparse.Namespace) -> int:
@@ -71,6 +114,7 @@ def _run(args: argparse.Namespace) -> int:
             fabric=args.fabric,
             sketch=args.sketch,
             quiet=args.quiet,
+            folds=_folds_options(args),
         )
         return 0
     if args.command == "inspect":
@@ -96,6 +140,7 @@ def _run(args: argparse.Namespace) -> int:
             fabric=args.fabric,
             sketch=args.sketch,
             quiet=args.quiet,
+            folds=_folds_options(args),
         )
         return 0
     if args.command == "assemble":

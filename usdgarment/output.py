@@ -7,11 +7,13 @@ mesh, checker material), ``folds.usda`` (folds points per pose), ``scene.usda``
 """
 
 import os
+from collections.abc import Mapping
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import numpy as np
 
+from usdgarment.errors import InputError
 from usdgarment.patterns import (
     Packing,
     Pattern,
@@ -26,6 +28,9 @@ from usdgarment.patterns import (
 )
 from usdgarment.pipeline import Result, write_report
 from usdgarment.progress import Progress
+
+# Options of the posed folds that the command line sets (``--gravity``, ...).
+FOLDS_OPTIONS = ("gravity", "sleeve_push", "bend_spread", "exact_pass")
 
 # A fold vertex counts as penetrating when it is more than this inside the posed body.
 PENETRATION_TOLERANCE_CM = 0.3
@@ -71,9 +76,19 @@ def seam_rows(result: Result, patterns: list[Pattern]) -> list[dict]:
 
 
 def write_outputs(
-    result: Result, outdir: Path, *, fabric: str | None = None, progress: Progress
+    result: Result,
+    outdir: Path,
+    *,
+    fabric: str | None = None,
+    progress: Progress,
+    folds: Mapping[str, object] | None = None,
 ) -> dict:
-    """Write every output file of ``result`` into ``outdir``; return the report dict."""
+    """Write every output file of ``result`` into ``outdir``; return the report dict.
+
+    ``folds``: options of the posed folds (``FOLDS_OPTIONS``, see
+    :class:`usdgarment.dress.Dressing`); the defaults where absent.
+    """
+    folds = dict(folds or {})
     from usdgarment.usd.material import bind_checker_material
     from usdgarment.usd.write_garment import (
         MeshOutput,
@@ -92,7 +107,7 @@ def write_outputs(
     with ThreadPoolExecutor(1, thread_name_prefix="usdgarment-files") as files:
         written = files.submit(_pattern_files, patterns, outdir)
         with progress.stage("folds", f"{len(result.body.times)} poses"):
-            folds_mesh, folds_points, pose_rows = _folds(result, patterns, packing, fabric)
+            folds_mesh, folds_points, pose_rows = _folds(result, patterns, packing, fabric, folds)
         with progress.stage("patterns", "files"):
             written.result()
     folds_times = result.body.times
@@ -127,6 +142,7 @@ def write_outputs(
                 "sketch": result.sketch.prim,
                 "iterations": len(result.history) - 1,
                 "fabric": fabric or result.sketch.fabric,
+                "folds": folds_settings(folds),
             },
         )
         write_folds(outdir / "folds.usda", folds_times, folds_points)
@@ -166,11 +182,36 @@ def write_outputs(
             }
             for h in result.history
         ],
+        "folds": folds_settings(folds),
         "poses": pose_rows,
         "timings_s": {k: round(v, 3) for k, v in progress.timings.items()},
     }
     write_report(outdir / "report.json", report)
     return report
+
+
+def check_folds(options: Mapping[str, object]) -> None:
+    """InputError for an unknown folds option or a value ``Dressing`` refuses."""
+    from usdgarment.dress import Dressing
+
+    unknown = sorted(set(options) - set(FOLDS_OPTIONS))
+    if unknown:
+        raise InputError(f"unknown folds option(s) {unknown}; known: {list(FOLDS_OPTIONS)}")
+    try:
+        Dressing.check_options(**options)
+    except ValueError as error:
+        raise InputError(f"folds option {error}") from None
+
+
+def folds_settings(options: Mapping[str, object]) -> dict:
+    """Every ``FOLDS_OPTIONS`` value in effect (the given ones, else the defaults), for
+    the report and the garment layer's custom data."""
+    import inspect
+
+    from usdgarment.dress import Dressing
+
+    params = inspect.signature(Dressing).parameters
+    return {name: options.get(name, params[name].default) for name in FOLDS_OPTIONS}
 
 
 def _pattern_files(patterns: list[Pattern], outdir: Path) -> None:
@@ -209,14 +250,20 @@ def dressing_of(result: Result, patterns: list[Pattern], fabric: str | None, **o
     )
 
 
-def _folds(result: Result, patterns: list[Pattern], packing: Packing, fabric: str | None):
+def _folds(
+    result: Result,
+    patterns: list[Pattern],
+    packing: Packing,
+    fabric: str | None,
+    options: Mapping[str, object],
+):
     """The buckling mesh fitted to the patterns (Sec. 6.1) and posed for every pose of the
     mannequin (Sec. 6.2), with the independent penetration check of each pose."""
     from usdgarment.dress import penetration
     from usdgarment.usd.write_garment import MeshOutput
 
     body = result.body
-    dressing = dressing_of(result, patterns, fabric)
+    dressing = dressing_of(result, patterns, fabric, **options)
     F = dressing.faces
     st = dressing.st(packing)
     rest = dressing.pose(0)

@@ -12,6 +12,7 @@ import logging
 import os
 import shutil
 import tempfile
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -204,10 +205,17 @@ def process(
     fabric: str | None = None,
     sketch: str | None = None,
     quiet: bool = False,
+    folds: Mapping[str, object] | None = None,
 ) -> dict:
-    """Run the whole job and write OUTDIR (see DESIGN.md); return the report."""
-    from usdgarment.output import write_outputs
+    """Run the whole job and write OUTDIR (see DESIGN.md); return the report.
 
+    ``folds``: options of the posed folds (``usdgarment.output.FOLDS_OPTIONS``), checked
+    before any work.
+    """
+    from usdgarment.output import check_folds, write_outputs
+
+    folds = dict(folds or {})
+    check_folds(folds)
     progress = Progress(quiet=quiet)
     outdir = Path(outdir)
     if outdir.exists() and not outdir.is_dir():
@@ -218,7 +226,7 @@ def process(
     outdir.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{outdir.name}.tmp.", dir=outdir.parent))
     try:
-        report = write_outputs(result, tmp, fabric=fabric, progress=progress)
+        report = write_outputs(result, tmp, fabric=fabric, progress=progress, folds=folds)
         _atomic_replace(tmp, outdir)
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)

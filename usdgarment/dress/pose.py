@@ -194,19 +194,15 @@ class Dressing:
     ):
         if len(patterns) == 0:
             raise ValueError("patterns is empty")
-        for name, v in (
-            ("clearance", clearance),
-            ("loose_gap", loose_gap),
-            ("sleeve_push", sleeve_push),
-            ("bend_spread", bend_spread),
-            ("weld_tol", weld_tol),
-        ):
-            if not np.isfinite(v):
-                raise ValueError(f"{name} must be finite, got {v!r}")
-        if bend_spread < 0:
-            raise ValueError(f"bend_spread must be >= 0 cm, got {bend_spread!r}")
-        if not (np.isfinite(gravity) and 0.0 <= gravity <= 1.0):
-            raise ValueError(f"gravity must be in [0, 1], got {gravity!r}")
+        self.check_options(
+            clearance=clearance,
+            gravity=gravity,
+            loose_gap=loose_gap,
+            sleeve_push=sleeve_push,
+            bend_spread=bend_spread,
+            weld_tol=weld_tol,
+            exact_pass=exact_pass,
+        )
         lam = _fabric(fabric).lam if isinstance(fabric, str) else float(fabric)
         self.body = body
         self.field = field
@@ -216,8 +212,6 @@ class Dressing:
         self._posed_tol = 0.1
         self.posed_pass = bool(posed_pass)
         self.smooth_push = bool(smooth_push)
-        if exact_pass not in ("auto", "always", "never"):
-            raise ValueError(f"exact_pass must be 'auto', 'always' or 'never', got {exact_pass!r}")
         self.exact_pass = exact_pass
         self.patterns = tuple(patterns)
         self.parts = tuple(parts) if parts is not None else body_parts(garment, body)
@@ -282,6 +276,38 @@ class Dressing:
             self.n_vertices,
             len(self.faces),
         )
+
+    @staticmethod
+    def check_options(
+        *,
+        clearance: float = 0.2,
+        gravity: float = 0.0,
+        loose_gap: float = 2.0,
+        sleeve_push: float = 0.0,
+        bend_spread: float = 6.0,
+        weld_tol: float = 1.0,
+        exact_pass: str = "auto",
+    ) -> None:
+        """Raise ValueError, naming the option, for a value the constructor refuses (what
+        the command line checks before any work)."""
+        for name, v in (
+            ("clearance", clearance),
+            ("loose_gap", loose_gap),
+            ("sleeve_push", sleeve_push),
+            ("bend_spread", bend_spread),
+            ("weld_tol", weld_tol),
+            ("gravity", gravity),
+        ):
+            if isinstance(v, bool) or not isinstance(v, int | float | np.floating | np.integer):
+                raise ValueError(f"{name} must be a number, got {v!r}")
+            if not np.isfinite(v):
+                raise ValueError(f"{name} must be finite, got {v!r}")
+        if bend_spread < 0:
+            raise ValueError(f"bend_spread must be >= 0 cm, got {bend_spread!r}")
+        if not 0.0 <= gravity <= 1.0:
+            raise ValueError(f"gravity must be in [0, 1], got {gravity!r}")
+        if exact_pass not in ("auto", "always", "never"):
+            raise ValueError(f"exact_pass must be 'auto', 'always' or 'never', got {exact_pass!r}")
 
     # ------------------------------------------------------------------ set-up helpers
     def _transfer(self, P, offsets):
