@@ -49,7 +49,10 @@ pose (Sec. 6.2):
    than 1 mm inside go out along the pseudonormal to the clearance (the displacements
    smoothed as in step 4); then what was inside and what the smoothing moved near the
    body is asked again, and whatever is still inside goes straight to its closest point
-   plus the clearance (outside there, unless the body intersects itself: step 6).
+   plus the clearance (outside there, unless the body intersects itself: step 6). A
+   vertex caught in a crease narrower than twice the clearance (a skirt's hem between
+   thigh and calf in a deep squat) cannot be the clearance away from both sides and may
+   stay up to the clearance inside one of them.
 6. *Exact pass* (``exact_pass``): the local sign of step 5 is exact on a closed manifold
    body that does not intersect itself. A posed body does intersect itself (the calf
    inside the thigh in a squat, the forearm in the upper arm at a bent elbow), and there
@@ -61,11 +64,12 @@ pose (Sec. 6.2):
 Set-up cost: skin-weight transfer for control points and refined vertices (exact closest
 triangles, each part's garment from its own body triangles: ``BodyPart.skin_faces``).
 Per-pose cost (``benchmarks/bench_dress.py``; the shirt, 11,742 fold vertices, 2 cores):
-19-22 ms median: the buckling-mesh evaluation (6 ms, panels of one grid shape stacked),
-a few matrix blends, one trilinear field lookup per refined vertex, the posed body's k-d
-tree, geometry and nearest-vertex query (on a worker thread, beside the evaluation) and
-step 5's local distances for the vertices near the body; a pose where the body intersects
-itself near the garment adds step 6's winding numbers (about 70 ms).
+about 20 ms median: the buckling-mesh evaluation (4.5 ms alone, panels of one grid shape
+stacked), a few matrix blends, one trilinear field lookup per refined vertex, the posed
+body's k-d tree and geometry (on a worker thread, beside the evaluation), step 5's
+nearest-vertex query (all cores) and its local distances for the vertices near the body;
+a pose where the body intersects itself near the garment adds step 6's winding numbers
+(about 70 ms).
 """
 
 from __future__ import annotations
