@@ -795,18 +795,26 @@ def _refine(
     ijk = np.stack(np.unravel_index(rows, tuple(shape)), axis=1)
     X = origin + voxel * ijk
     best = _closest_on_triangles(X, tri[rows], K)[3]
+    neighbours = []
+    for axis in range(3):
+        for step in (-1, 1):
+            nb = ijk.copy()
+            nb[:, axis] = np.clip(nb[:, axis] + step, 0, shape[axis] - 1)
+            neighbours.append(_flat_index(nb, strides))
+    # A pair (own triangle, neighbour's triangle) that lost once loses again: test it only
+    # when either side has changed since (the same result, without most of the tests).
+    tested = np.full((len(neighbours), 2, rows.size), -1, np.int64)
     for _ in range(sweeps):
-        for axis in range(3):
-            for step in (-1, 1):
-                nb = ijk.copy()
-                nb[:, axis] = np.clip(nb[:, axis] + step, 0, shape[axis] - 1)
-                cand = tri[_flat_index(nb, strides)]
-                test = np.flatnonzero(cand != tri[rows])
-                d2 = _closest_on_triangles(X[test], cand[test], K)[3]
-                better = d2 < best[test]
-                test = test[better]
-                best[test] = d2[better]
-                tri[rows[test]] = cand[test]
+        for d, nb in enumerate(neighbours):
+            cand = tri[nb]
+            own = tri[rows]
+            test = np.flatnonzero((cand != own) & ((cand != tested[d, 1]) | (own != tested[d, 0])))
+            tested[d, 0], tested[d, 1] = own, cand
+            d2 = _closest_on_triangles(X[test], cand[test], K)[3]
+            better = d2 < best[test]
+            test = test[better]
+            best[test] = d2[better]
+            tri[rows[test]] = cand[test]
 
 
 def _distance_and_side(
