@@ -1,7 +1,6 @@
 """Blocks of rows on worker threads (usdgarment/_threads.py) and the work split with them."""
 
 import numpy as np
-import pytest
 
 import usdgarment._threads as threads
 
@@ -70,26 +69,3 @@ def test_split_work_is_the_same_bit_for_bit(monkeypatch):
     N = face_normals(Vs, Fs)
     for test in ("energy", "angle"):
         _same_in_1_and_4_threads(monkeypatch, lambda: L.fit_normals(N, R, test))  # noqa: B023
-
-
-def test_short_switch_interval_is_scoped():
-    """Inside the block the GIL changes hands at least every 0.5 ms; after it, also on an
-    error, the caller's interval is back."""
-    import sys
-
-    from usdgarment._threads import short_switch_interval
-
-    before = sys.getswitchinterval()
-    try:
-        sys.setswitchinterval(0.004)
-        with short_switch_interval():
-            assert sys.getswitchinterval() <= 0.0005 + 1e-9
-        assert sys.getswitchinterval() == pytest.approx(0.004, rel=0.05)
-        with pytest.raises(RuntimeError), short_switch_interval():
-            raise RuntimeError("inside")
-        assert sys.getswitchinterval() == pytest.approx(0.004, rel=0.05)
-        sys.setswitchinterval(0.0001)  # a shorter one of the caller's is kept
-        with short_switch_interval():
-            assert sys.getswitchinterval() == pytest.approx(0.0001, rel=0.05)
-    finally:
-        sys.setswitchinterval(before)

@@ -9,11 +9,9 @@ other one.
 from __future__ import annotations
 
 import os
-import sys
 import threading
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from concurrent.futures import Future, ThreadPoolExecutor
-from contextlib import contextmanager
 from typing import TypeVar
 
 import numpy as np
@@ -21,8 +19,6 @@ import numpy as np
 THREADS = max(1, min(os.cpu_count() or 1, 8))
 _POOL: ThreadPoolExecutor | None = None
 _PREFIX = "usdgarment-worker"
-# Switch interval (s) while a caller's many short numpy calls overlap a worker's.
-_SHORT_SWITCH = 0.0005
 
 T = TypeVar("T")
 
@@ -60,20 +56,3 @@ def split_rows(fn: Callable[[int, int], T], n: int, min_rows: int) -> list[T]:
     cuts = np.linspace(0, n, parts + 1).astype(np.int64)
     jobs = [pool().submit(fn, int(a), int(b)) for a, b in zip(cuts[1:-1], cuts[2:], strict=True)]
     return [fn(0, int(cuts[1]))] + [j.result() for j in jobs]
-
-
-@contextmanager
-def short_switch_interval() -> Iterator[None]:
-    """Hand the GIL between threads every 0.5 ms (Python's default is 5 ms) for the block.
-
-    A thread that wants the GIL back after a numpy call otherwise waits up to the whole
-    interval while the other thread runs Python code; with many short array operations
-    on both threads (``Dressing.pose``) that costs 8 % of the wall time. The previous
-    interval is restored on exit.
-    """
-    previous = sys.getswitchinterval()
-    sys.setswitchinterval(min(previous, _SHORT_SWITCH))
-    try:
-        yield
-    finally:
-        sys.setswitchinterval(previous)

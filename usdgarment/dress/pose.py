@@ -82,7 +82,7 @@ import scipy.sparse as sp
 from numpy.typing import NDArray
 from scipy import ndimage
 
-from usdgarment._threads import THREADS, short_switch_interval, submit
+from usdgarment._threads import THREADS, submit
 from usdgarment.body.body import Body
 from usdgarment.body.distance_field import DistanceField
 from usdgarment.body.skinning import transfer_weights
@@ -530,10 +530,9 @@ class Dressing:
 
         The posed body's k-d tree and geometry and the refined vertices' blended skinning
         transforms are computed on a worker thread while steps 1-4 run (scipy's k-d tree
-        and numpy's large array operations do not hold the GIL; the GIL changes hands
-        every 0.5 ms meanwhile, :func:`usdgarment._threads.short_switch_interval`); step
-        5's nearest-vertex query runs on all cores. The result does not depend on the
-        timing. Not thread-safe: one Dressing poses one frame at a time.
+        and numpy's large array operations do not hold the GIL); step 5's nearest-vertex
+        query runs on all cores. The result does not depend on the timing. Not
+        thread-safe: one Dressing poses one frame at a time.
 
         Returns
         -------
@@ -541,16 +540,15 @@ class Dressing:
         """
         M = self._transforms(k)
         k = int(k)
-        with short_switch_interval():
-            jobs = {"frames": submit(self._vertex_frames, M)}
-            if self.posed_pass:
-                jobs["tree"] = submit(self._posed_tree, k)
-                jobs["geometry"] = submit(self._posed_surface, k)
-            try:
-                return self._pose(k, jobs)
-            finally:  # no worker task outlives the call (it would write the next pose's state)
-                for job in jobs.values():
-                    job.exception()
+        jobs = {"frames": submit(self._vertex_frames, M)}
+        if self.posed_pass:
+            jobs["tree"] = submit(self._posed_tree, k)
+            jobs["geometry"] = submit(self._posed_surface, k)
+        try:
+            return self._pose(k, jobs)
+        finally:  # no worker task outlives the call (it would write the next pose's state)
+            for job in jobs.values():
+                job.exception()
 
     def _pose(self, k, jobs):
         """Steps 1-6 for pose k, with :meth:`pose`'s worker jobs."""
