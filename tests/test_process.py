@@ -8,10 +8,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from pxr import Usd, UsdGeom
+from pxr import Sdf, Usd, UsdGeom
 
 from usdgarment._resources import resource_dir
 from usdgarment.bake import assemble, bake
+from usdgarment.errors import InputError
 from usdgarment.pipeline import process
 from usdgarment.usd import validate_stage
 
@@ -205,8 +206,6 @@ def test_folds_options_reach_the_folds_the_report_and_bake(outdir, tmp_path):
 
 
 def test_bad_folds_options_are_input_errors_before_any_work(tmp_path):
-    from usdgarment.errors import InputError
-
     for options, message in (
         ({"gravity": 2.0}, "gravity must be in [0, 1]"),
         ({"bend_spread": -1.0}, "bend_spread must be >= 0"),
@@ -219,3 +218,19 @@ def test_bad_folds_options_are_input_errors_before_any_work(tmp_path):
         with pytest.raises(InputError, match=re.escape(message)):
             bake(EXAMPLE, tmp_path / "frames", (1, 2), quiet=True, folds=options)
     assert not (tmp_path / "out").exists() and not (tmp_path / "frames").exists()
+
+
+def test_assemble_refuses_frames_baked_with_other_settings(tmp_path):
+    """A farm folder where one frame was baked with other folds options: the clips would
+    not be one shot, so assemble names the frame and the setting instead of joining them."""
+    frames = tmp_path / "frames"
+    bake(EXAMPLE, frames, (1, 2), quiet=True)
+    (odd,) = bake(EXAMPLE, frames, (3, 3), quiet=True, folds={"bend_spread": 0.0})
+    layer = Sdf.Layer.FindOrOpen(str(odd))
+    assert layer.customLayerData["usdgarment"]["folds"]["bend_spread"] == 0.0
+    message = r"frames 3 were baked .*folds\.bend_spread: 6\.0 vs 0\.0"
+    with pytest.raises(InputError, match=message):
+        assemble(frames, tmp_path / "folds.usda", quiet=True)
+    assert not (tmp_path / "folds.usda").exists()
+    bake(EXAMPLE, frames, (3, 3), quiet=True)  # baked again with the others' options
+    assert assemble(frames, tmp_path / "folds.usda", quiet=True).is_file()

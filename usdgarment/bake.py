@@ -51,7 +51,7 @@ def bake(
 
     ``folds``: the folds options (as for ``process``, whose folds these frames then equal).
     """
-    from usdgarment.output import check_folds, dressing_of, patterns_of
+    from usdgarment.output import check_folds, dressing_of, patterns_of, settings_of
     from usdgarment.pipeline import run
     from usdgarment.usd.clips import FRAME_FILE
     from usdgarment.usd.write_garment import write_folds
@@ -78,6 +78,7 @@ def bake(
         patterns, _ = patterns_of(result)
     with progress.stage("folds setup"):
         dressing = dressing_of(result, patterns, fabric, **folds)
+    settings = settings_of(result, fabric, folds)
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
     written = []
@@ -88,7 +89,7 @@ def bake(
             fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=".usda", dir=outdir)
             os.close(fd)
             try:
-                write_folds(Path(tmp), np.array([t]), dressing.pose(int(k))[None])
+                write_folds(Path(tmp), np.array([t]), dressing.pose(int(k))[None], custom=settings)
                 os.replace(tmp, path)
             except BaseException:
                 Path(tmp).unlink(missing_ok=True)

@@ -138,12 +138,7 @@ def write_outputs(
             panels,
             folds=folds_mesh,
             material=lambda stage: bind_checker_material(stage),
-            custom={
-                "sketch": result.sketch.prim,
-                "iterations": len(result.history) - 1,
-                "fabric": fabric or result.sketch.fabric,
-                "folds": folds_settings(folds),
-            },
+            custom=settings_of(result, fabric, folds),
         )
         write_folds(outdir / "folds.usda", folds_times, folds_points)
         body_layer = os.path.relpath(result.body.file, outdir.parent / _final_name(outdir))
@@ -212,6 +207,18 @@ def folds_settings(options: Mapping[str, object]) -> dict:
 
     params = inspect.signature(Dressing).parameters
     return {name: options.get(name, params[name].default) for name in FOLDS_OPTIONS}
+
+
+def settings_of(result: Result, fabric: str | None, folds: Mapping[str, object]) -> dict:
+    """What made the folds (sketch prim, developability iterations, fabric, the folds
+    options in effect): garment.usda's custom data, and each baked frame's, where
+    ``assemble`` checks that all frames agree."""
+    return {
+        "sketch": result.sketch.prim,
+        "iterations": len(result.history) - 1,
+        "fabric": fabric or result.sketch.fabric,
+        "folds": folds_settings(folds),
+    }
 
 
 def _pattern_files(patterns: list[Pattern], outdir: Path) -> None:

@@ -50,7 +50,10 @@ def assemble_clips(folder: Path, out_path: Path, *, frames: Sequence[int] | None
             f"frames {', '.join(map(str, missing))} are missing from {folder} "
             f"(found {min(found)}-{max(found)})"
         )
-    layers = [Sdf.Layer.FindOrOpen(str(found[f])) for f in range(first, last + 1)]
+    # Read from disk each time (not the layer registry's copy, stale once a frame is
+    # baked again in this process).
+    layers = [Sdf.Layer.OpenAsAnonymous(str(found[f])) for f in range(first, last + 1)]
+    _check_same_settings(folder, list(range(first, last + 1)), layers)
     manifest = Usd.ClipsAPI.GenerateClipManifestFromLayers(layers, Sdf.Path(FOLDS_PATH))
     manifest.Export(str(folder / MANIFEST))
 
@@ -73,6 +76,35 @@ def assemble_clips(folder: Path, out_path: Path, *, frames: Sequence[int] | None
     stage.SetTimeCodesPerSecond(layers[0].timeCodesPerSecond)
     stage.GetRootLayer().Export(str(out_path))
     return out_path
+
+
+def _check_same_settings(folder: Path, frames: list[int], layers: list[Sdf.Layer]) -> None:
+    """InputError when some frames were baked with other settings (sketch, iterations,
+    fabric, folds options: ``customLayerData["usdgarment"]``) than the first: their
+    clips would not join into one shot."""
+    settings = [dict(layer.customLayerData).get("usdgarment") for layer in layers]
+    odd = [f for f, s in zip(frames, settings, strict=True) if s != settings[0]]
+    if odd:
+        first = _flat(settings[0] or {})
+        other = _flat(settings[frames.index(odd[0])] or {})
+        keys = sorted(k for k in set(first) | set(other) if first.get(k) != other.get(k))
+        what = "; ".join(f"{k}: {first.get(k)!r} vs {other.get(k)!r}" for k in keys)
+        raise InputError(
+            f"frames {', '.join(map(str, odd))} were baked with other settings than frame "
+            f"{frames[0]} ({what}); bake them again with the same options",
+            file=str(folder),
+        )
+
+
+def _flat(d: dict, prefix: str = "") -> dict:
+    """Nested settings as one level, keys joined by dots (``folds.bend_spread``)."""
+    out = {}
+    for key, value in dict(d).items():
+        if isinstance(value, dict):
+            out.update(_flat(value, f"{prefix}{key}."))
+        else:
+            out[f"{prefix}{key}"] = value
+    return out
 
 
 def _relpath(target: Path, start: Path) -> str:

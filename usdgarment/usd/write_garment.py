@@ -165,9 +165,16 @@ def write_folds(
     points: NDArray[np.float64],
     *,
     time_codes_per_second: float = 24.0,
+    custom: Mapping[str, object] | None = None,
 ) -> None:
-    """Write ``folds.usda``: time samples of /Garment/Folds.points (and extent), (T,n,3)."""
+    """Write ``folds.usda``: time samples of /Garment/Folds.points (and extent), (T,n,3).
+
+    ``custom``: stored as the layer's ``customLayerData["usdgarment"]`` (a baked frame's
+    settings).
+    """
     stage = _new_layer_stage(path)
+    if custom:
+        stage.GetRootLayer().customLayerData = {"usdgarment": dict(custom)}
     stage.SetDefaultPrim(stage.OverridePrim("/Garment"))
     prim = stage.OverridePrim(FOLDS_PATH)
     mesh = UsdGeom.Mesh(prim)
