@@ -234,3 +234,35 @@ def test_assemble_refuses_frames_baked_with_other_settings(tmp_path):
     assert not (tmp_path / "folds.usda").exists()
     bake(EXAMPLE, frames, (3, 3), quiet=True)  # baked again with the others' options
     assert assemble(frames, tmp_path / "folds.usda", quiet=True).is_file()
+
+
+def test_bake_of_a_written_scene_gives_its_folds(outdir, tmp_path):
+    """``bake scene.usda`` (the issue's SCENE_OR_INPUT): the input and settings recorded in
+    the garment make the same folds as the process run that wrote the scene, and its
+    frames join with frames baked from the input itself."""
+    frames = tmp_path / "frames"
+    bake(outdir / "scene.usda", frames, (1, 2), quiet=True)
+    bake(EXAMPLE, frames, (3, 3), quiet=True)
+    single = Usd.Stage.Open(str(outdir / "folds.usda"))
+    pa = single.GetPrimAtPath("/Garment/Folds").GetAttribute("points")
+    for f in (1, 2, 3):
+        layer = Usd.Stage.Open(str(frames / f"folds.{f:04d}.usda"))
+        pb = layer.GetPrimAtPath("/Garment/Folds").GetAttribute("points")
+        np.testing.assert_array_equal(np.asarray(pb.Get(f)), np.asarray(pa.Get(f)))
+    assert assemble(frames, tmp_path / "folds.usda", quiet=True).is_file()
+
+
+def test_bake_of_a_scene_without_its_input_is_an_input_error(outdir, tmp_path):
+    """A scene moved without the stage it was made from: exit 2 naming the scene."""
+    garment = Usd.Stage.Open(str(outdir / "garment.usda"))
+    settings = dict(garment.GetDefaultPrim().GetCustomDataByKey("usdgarment"))
+    copy = tmp_path / "garment.usda"
+    copy.write_bytes((outdir / "garment.usda").read_bytes())
+    moved = Usd.Stage.Open(str(copy))
+    moved.GetDefaultPrim().SetCustomDataByKey(
+        "usdgarment", {**settings, "input": str(tmp_path / "gone.usda")}
+    )
+    moved.Save()
+    with pytest.raises(InputError, match="gone.usda is gone") as error:
+        bake(copy, tmp_path / "frames", (1, 1), quiet=True)
+    assert error.value.file == str(copy)

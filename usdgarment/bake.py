@@ -1,9 +1,12 @@
 """``usdgarment bake`` and ``usdgarment assemble``: folds baked per frame, the way farm
 caches are stored, then joined into value clips (Sec. 6.2 per pose, USD value clips).
 
-``bake`` runs the garment stages once, then writes one layer per pose time code in the
-frame range (``folds.0003.usda``: /Garment/Folds.points and extent at that time code), each
-written atomically so parallel jobs can share a folder. ``assemble`` writes a ``folds.usda``
+``bake`` takes an input stage, or the ``scene.usda`` (or ``garment.usda``) of a
+``process`` run, whose input and settings it then uses (recorded in the garment's custom
+data), so a farm bakes the scene that was approved. It runs the garment stages once, then
+writes one layer per pose time code in the frame range (``folds.0003.usda``:
+/Garment/Folds.points and extent at that time code), each written atomically so parallel
+jobs can share a folder. ``assemble`` writes a ``folds.usda``
 that reads them through template clips; composed over ``garment.usda`` it gives the same
 points as the single-pass ``folds.usda`` of ``process``.
 """
@@ -57,6 +60,10 @@ def bake(
     from usdgarment.usd.write_garment import write_folds
 
     folds = dict(folds or {})
+    if input_path is not None:
+        input_path, iterations, sketch, fabric, folds = _from_scene(
+            Path(input_path), iterations, sketch, fabric, folds
+        )
     check_folds(folds)
     progress = Progress(quiet=quiet)
     result = run(
@@ -97,6 +104,32 @@ def bake(
             written.append(path)
     progress.say(f"baked {len(written)} frames into {outdir}")
     return written
+
+
+def _from_scene(path, iterations, sketch, fabric, folds):
+    """For a ``scene.usda`` (or ``garment.usda``) written by ``process``: its input stage
+    and the settings that made it (what is given on the command line wins), so the baked
+    frames are that scene's folds. Any other stage is returned as it is."""
+    from usdgarment.usd import read_garment_settings
+
+    settings = read_garment_settings(path) if path.is_file() else None
+    if settings is None:
+        return path, iterations, sketch, fabric, folds
+    source = settings.get("input")
+    if not source:
+        raise InputError(
+            "this garment was written without the path of its input stage; bake the input",
+            file=str(path),
+        )
+    if not Path(source).is_file():
+        raise InputError(f"its input stage {source} is gone", file=str(path))
+    return (
+        Path(source),
+        settings["iterations"] if iterations is None else iterations,
+        settings["sketch"] if sketch is None else sketch,
+        settings["fabric"] if fabric is None else fabric,
+        {**settings.get("folds", {}), **folds},
+    )
 
 
 def assemble(folder: Path, out_path: Path | None = None, *, quiet: bool = False) -> Path:

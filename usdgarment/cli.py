@@ -44,7 +44,12 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("-q", "--quiet", action="store_true")
 
     p = sub.add_parser("bake", help="bake the folds of a frame range into per-frame layers")
-    p.add_argument("input", nargs="?", type=Path, help="input stage (default: bundled skirt)")
+    p.add_argument(
+        "input",
+        nargs="?",
+        type=Path,
+        help="input stage, or the scene.usda of a process run (default: bundled skirt)",
+    )
     p.add_argument("--frames", required=True, help="time code range, e.g. 1-24")
     p.add_argument("-o", "--output", type=Path, required=True, help="folder of frames")
     p.add_argument("--iterations", type=int, default=None)

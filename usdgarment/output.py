@@ -210,10 +210,12 @@ def folds_settings(options: Mapping[str, object]) -> dict:
 
 
 def settings_of(result: Result, fabric: str | None, folds: Mapping[str, object]) -> dict:
-    """What made the folds (sketch prim, developability iterations, fabric, the folds
-    options in effect): garment.usda's custom data, and each baked frame's, where
-    ``assemble`` checks that all frames agree."""
+    """What made the folds (input stage, sketch prim, developability iterations, fabric,
+    the folds options in effect): garment.usda's custom data (from which ``bake`` of a
+    written scene takes them), and each baked frame's, where ``assemble`` checks that all
+    frames agree."""
     return {
+        "input": str(Path(result.input).resolve()),
         "sketch": result.sketch.prim,
         "iterations": len(result.history) - 1,
         "fabric": fabric or result.sketch.fabric,

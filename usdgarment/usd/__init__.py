@@ -10,7 +10,7 @@ from usdgarment.usd.inspect import describe_stage
 from usdgarment.usd.material import bind_checker_material
 from usdgarment.usd.read_body import read_body
 from usdgarment.usd.read_sketch import read_sketches
-from usdgarment.usd.scene import Scene, read_scene
+from usdgarment.usd.scene import Scene, read_garment_settings, read_scene
 from usdgarment.usd.schema import register_schema
 from usdgarment.usd.stage import open_stage
 from usdgarment.usd.validate import validate_stage
@@ -23,6 +23,7 @@ __all__ = [
     "describe_stage",
     "open_stage",
     "read_body",
+    "read_garment_settings",
     "read_scene",
     "read_sketches",
     "register_schema",

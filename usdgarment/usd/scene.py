@@ -49,3 +49,27 @@ def read_scene(path: str | Path) -> Scene:
         )
     body = read_body(stage, body_prim=targets[0] if targets else None)
     return Scene(body=body, sketches=tuple(sketches), file=_stage_file(stage))
+
+
+def read_garment_settings(path: str | Path) -> dict | None:
+    """What made a garment written by ``usdgarment process`` (its ``scene.usda`` or
+    ``garment.usda``): the default prim's ``customData["usdgarment"]`` (input stage,
+    sketch prim, iterations, fabric, folds options) as a plain dict; None for a stage
+    holding garment sketches (an input) or no such data."""
+    stage = open_stage(path)
+    if read_sketches(stage):
+        return None
+    prim = stage.GetDefaultPrim()
+    if not prim or not prim.IsValid():
+        prim = stage.GetPrimAtPath("/Garment")
+    if not prim or not prim.IsValid():
+        return None
+    data = prim.GetCustomDataByKey("usdgarment")
+    return _plain(data) if data else None
+
+
+def _plain(value):
+    """A VtDictionary (nested) as Python dicts."""
+    if hasattr(value, "items"):
+        return {str(k): _plain(v) for k, v in value.items()}
+    return value
