@@ -88,7 +88,6 @@ def write_outputs(
     ``folds``: options of the posed folds (``FOLDS_OPTIONS``, see
     :class:`usdgarment.dress.Dressing`); the defaults where absent.
     """
-    folds = dict(folds or {})
     from usdgarment.usd.material import bind_checker_material
     from usdgarment.usd.write_garment import (
         MeshOutput,
@@ -99,6 +98,7 @@ def write_outputs(
         write_scene,
     )
 
+    folds = dict(folds or {})
     g = result.garment
     with progress.stage("patterns"):
         patterns, packing = patterns_of(result)
