@@ -167,6 +167,42 @@ def test_shirt_sleeves_are_sewn_to_the_torso(shirt):
     assert checked > 40
 
 
+@pytest.mark.slow
+def test_sleeve_seams_to_other_sleeve_panels_are_not_sewn_to_the_torso(shirt):
+    """A sleeve's underarm seam (sewn to the other sleeve panel) lies along the torso's
+    side at rest; attached to the torso border it stayed there when the arms rose and the
+    sleeve hung from it as a web down the side (arms_raised). Only a border vertex on no
+    seam, or on a seam to an earlier panel, follows an earlier panel's border."""
+    body, dr = shirt
+    names = [pt.name for pt in dr.patterns]
+    torso = [i for i, g in enumerate(dr.grids) if g.part == "torso"]
+    S = dr._attach_matrix(dr._evaluate(dr._c_rest), 2.0)
+    checked = 0
+    for i, g in enumerate(dr.grids):
+        if g.part == "torso":
+            continue
+        q = np.unique(np.concatenate(dr._border_polylines(i)))
+        partner = dr.patterns[i].border_partner(dr.pattern_uv[q])
+        later = q[np.array([p != "" and names.index(p) > i for p in partner], bool)]
+        for r in later:  # keeps its own place: one entry, 1, on the diagonal
+            row = S.getrow(r)
+            assert row.nnz == 1 and row.indices[0] == r and row.data[0] == 1.0
+        checked += len(later)
+        # and the armhole is still sewn
+        sewn = q[np.isin(partner, [names[j] for j in torso])]
+        assert all(S.getrow(r).indices[0] != r or S.getrow(r).nnz > 1 for r in sewn)
+    assert checked > 40
+    names_pose = list(body.pose_names)
+    rest = dr.pose(names_pose.index("rest"))
+    up = dr.pose(names_pose.index("arms_raised"))
+    sleeve = np.zeros(dr.n_vertices, bool)
+    for i, g in enumerate(dr.grids):
+        sleeve[dr.vertex_offsets[i] : dr.vertex_offsets[i + 1]] = g.part != "torso"
+    # no sleeve vertex stays down at the torso's side below the armpit
+    armpit = rest[sleeve, 1].min()
+    assert np.count_nonzero(up[sleeve, 1] < armpit) == 0
+
+
 def _diamond_fraction(dr, k):
     """Fraction of the sleeves' refined vertices in the diamond mode (alpha > 0.3)."""
     C = dr.control_points(k)

@@ -477,7 +477,10 @@ class Dressing:
             # A vertex on a seam to an earlier panel looks for that panel's border only,
             # and farther (the armhole's middle stands a few cm off the torso's at rest).
             groups = [(q[partner == name_of[j]], [j], _SEAM_REACH * tol) for j in earlier]
-            groups.append((q[~np.isin(partner, [name_of[j] for j in earlier])], earlier, tol))
+            # A vertex on no seam (a hem, a cuff, a seam's end) joins whichever earlier
+            # border is that close; one sewn to a later panel does not (a sleeve's
+            # underarm seam lies along the torso's side at rest but is not sewn to it).
+            groups.append((q[partner == ""], earlier, tol))
             for qq, panels, reach in groups:
                 if len(qq) == 0:
                     continue
