@@ -69,3 +69,19 @@ def test_broken_or_unwritable_cache_only_costs_time(mesh, tmp_path, caplog):
     assert f.grid.tobytes() == fresh.grid.tobytes()
     assert "not written" in caplog.text
     assert cached_distance_field(V, F, 2.0, cache_dir=None).grid.tobytes() == fresh.grid.tobytes()
+
+
+def test_entries_are_readable_by_other_users_of_a_shared_cache(mesh, tmp_path):
+    """An entry written through mkstemp (0600) gets the mode of an ordinary file, so farm
+    jobs running as other users can read a shared cache folder."""
+    import os
+    import stat
+
+    previous = os.umask(0o022)
+    try:
+        V, F = mesh
+        cached_distance_field(V, F, 2.0, cache_dir=tmp_path)
+        (entry,) = tmp_path.glob("distance-field-*.npz")
+        assert stat.S_IMODE(entry.stat().st_mode) == 0o644
+    finally:
+        os.umask(previous)

@@ -266,3 +266,17 @@ def test_bake_of_a_scene_without_its_input_is_an_input_error(outdir, tmp_path):
     with pytest.raises(InputError, match="gone.usda is gone") as error:
         bake(copy, tmp_path / "frames", (1, 1), quiet=True)
     assert error.value.file == str(copy)
+
+
+def test_outputs_are_readable_by_the_studio(outdir, tmp_path):
+    """OUTDIR (made with mkdtemp, 0700) and the baked frames (mkstemp, 0600) get the modes
+    of an ordinary mkdir and open under the process's umask, so the farm's user and the
+    next artist can read them."""
+    import os
+    import stat
+
+    mask = os.umask(0o022)
+    os.umask(mask)
+    assert stat.S_IMODE(os.stat(outdir).st_mode) == 0o777 & ~mask
+    (frame,) = bake(EXAMPLE, tmp_path / "frames", (1, 1), quiet=True)
+    assert stat.S_IMODE(os.stat(frame).st_mode) == 0o666 & ~mask

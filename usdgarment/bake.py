@@ -18,6 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
+from usdgarment._files import make_shareable
 from usdgarment.errors import InputError
 from usdgarment.progress import Progress
 
@@ -97,6 +98,7 @@ def bake(
             os.close(fd)
             try:
                 write_folds(Path(tmp), np.array([t]), dressing.pose(int(k))[None], custom=settings)
+                make_shareable(tmp)
                 os.replace(tmp, path)
             except BaseException:
                 Path(tmp).unlink(missing_ok=True)

@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
+from usdgarment._files import make_shareable
 from usdgarment._resources import resource_dir
 from usdgarment.body import Body, DistanceField, cached_distance_field
 from usdgarment.develop import approximate_with_history
@@ -225,6 +226,7 @@ def process(
     )
     outdir.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{outdir.name}.tmp.", dir=outdir.parent))
+    make_shareable(tmp)
     try:
         report = write_outputs(result, tmp, fabric=fabric, progress=progress, folds=folds)
         _atomic_replace(tmp, outdir)

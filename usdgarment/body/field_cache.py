@@ -20,6 +20,7 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import ArrayLike
 
+from usdgarment._files import make_shareable
 from usdgarment.body import distance_field as _field_module
 from usdgarment.body.distance_field import DistanceField
 
@@ -64,6 +65,7 @@ def cached_distance_field(
         fd, tmp = tempfile.mkstemp(prefix=".distance-field-", suffix=".tmp", dir=path.parent)
         with os.fdopen(fd, "wb") as f:
             np.savez(f, grid=field.grid, origin=field.origin, voxel=field.voxel)
+        make_shareable(tmp)
         os.replace(tmp, path)
         tmp = None
     except OSError as error:
