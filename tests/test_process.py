@@ -164,7 +164,7 @@ def test_assemble_names_missing_frames(tmp_path):
 
     frames = tmp_path / "frames"
     bake(EXAMPLE, frames, (0, 1), quiet=True)
-    (frames / "folds.0001.usda").rename(frames / "folds.0003.usda")
+    (frames / "folds.0001.usdc").rename(frames / "folds.0003.usdc")
     with pytest.raises(InputError, match="frames 1, 2 are missing"):
         assemble(frames, quiet=True)
 
@@ -246,7 +246,7 @@ def test_bake_of_a_written_scene_gives_its_folds(outdir, tmp_path):
     single = Usd.Stage.Open(str(outdir / "folds.usda"))
     pa = single.GetPrimAtPath("/Garment/Folds").GetAttribute("points")
     for f in (1, 2, 3):
-        layer = Usd.Stage.Open(str(frames / f"folds.{f:04d}.usda"))
+        layer = Usd.Stage.Open(str(frames / f"folds.{f:04d}.usdc"))
         pb = layer.GetPrimAtPath("/Garment/Folds").GetAttribute("points")
         np.testing.assert_array_equal(np.asarray(pb.Get(f)), np.asarray(pa.Get(f)))
     assert assemble(frames, tmp_path / "folds.usda", quiet=True).is_file()
@@ -280,3 +280,12 @@ def test_outputs_are_readable_by_the_studio(outdir, tmp_path):
     assert stat.S_IMODE(os.stat(outdir).st_mode) == 0o777 & ~mask
     (frame,) = bake(EXAMPLE, tmp_path / "frames", (1, 1), quiet=True)
     assert stat.S_IMODE(os.stat(frame).st_mode) == 0o666 & ~mask
+
+
+def test_baking_twice_gives_byte_identical_frames(tmp_path):
+    """Frames are binary crate layers (a third of the ASCII size); the same input baked
+    twice gives the same bytes."""
+    (a,) = bake(EXAMPLE, tmp_path / "a", (2, 2), quiet=True)
+    (b,) = bake(EXAMPLE, tmp_path / "b", (2, 2), quiet=True)
+    assert a.suffix == ".usdc" and a.read_bytes()[:8] == b"PXR-USDC"
+    assert a.read_bytes() == b.read_bytes()

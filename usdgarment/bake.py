@@ -4,7 +4,7 @@ caches are stored, then joined into value clips (Sec. 6.2 per pose, USD value cl
 ``bake`` takes an input stage, or the ``scene.usda`` (or ``garment.usda``) of a
 ``process`` run, whose input and settings it then uses (recorded in the garment's custom
 data), so a farm bakes the scene that was approved. It runs the garment stages once, then
-writes one layer per pose time code in the frame range (``folds.0003.usda``:
+writes one layer per pose time code in the frame range (``folds.0003.usdc``:
 /Garment/Folds.points and extent at that time code), each written atomically so parallel
 jobs can share a folder. ``assemble`` writes a ``folds.usda``
 that reads them through template clips; composed over ``garment.usda`` it gives the same
@@ -94,7 +94,7 @@ def bake(
         for k in chosen:
             t = float(times[k])
             path = outdir / FRAME_FILE.format(int(round(t)))
-            fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=".usda", dir=outdir)
+            fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=path.suffix, dir=outdir)
             os.close(fd)
             try:
                 write_folds(Path(tmp), np.array([t]), dressing.pose(int(k))[None], custom=settings)
