@@ -9,7 +9,8 @@ Figures: ``inputs_s`` (the stages before dressing, not ours), ``setup_s`` (Dress
 control mesh, lift, buckling meshes, weight transfers),
 ``panels``, ``control_points``, ``fold_vertices``, ``fold_faces``; ``pose_ms_median`` and
 ``pose_ms_max`` (best of three sweeps over the poses, each call building its pose's
-k-d tree and geometry of the posed body); per pose
+k-d tree and geometry of the posed body), ``bake_ms_per_frame_median`` (the same with the
+frame's crate layer written, what ``usdgarment bake`` spends per frame); per pose
 ``<pose>_inside`` (fold vertices more than 3 mm inside the posed body) and
 ``<pose>_min_cm`` (smallest signed distance), from the independent check
 ``usdgarment.dress.penetration`` (exact distances to the posed body, winding-number sign),
@@ -18,7 +19,9 @@ and ``check_s`` its total time.
     python benchmarks/run.py --only dress
 """
 
+import tempfile
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -38,6 +41,7 @@ def bench_dress():
     from usdgarment._resources import resource_dir
     from usdgarment.dress import penetration
     from usdgarment.output import dressing_of
+    from usdgarment.usd.write_garment import write_folds
 
     name = "shirt" if (resource_dir("examples") / "shirt" / "shirt.usda").exists() else "skirt"
     t0 = time.perf_counter()
@@ -64,6 +68,15 @@ def bench_dress():
             times[k] = min(times[k], (time.perf_counter() - t) * 1000)
     out["pose_ms_median"] = float(np.median(times))
     out["pose_ms_max"] = float(np.max(times))
+    # What `usdgarment bake` spends per frame: the pose and its crate layer.
+    with tempfile.TemporaryDirectory() as tmp:
+        frame = np.full(dr.n_poses, np.inf)
+        for _ in range(3):
+            for k in range(dr.n_poses):
+                t = time.perf_counter()
+                write_folds(Path(tmp) / f"f{k}.usdc", body.times[k : k + 1], dr.pose(k)[None])
+                frame[k] = min(frame[k], (time.perf_counter() - t) * 1000)
+    out["bake_ms_per_frame_median"] = float(np.median(frame))
     t0 = time.perf_counter()
     for k, V in enumerate(posed):
         count, dmin = penetration(V, body.posed_points[k], body.faces)
