@@ -289,3 +289,12 @@ def test_baking_twice_gives_byte_identical_frames(tmp_path):
     (b,) = bake(EXAMPLE, tmp_path / "b", (2, 2), quiet=True)
     assert a.suffix == ".usdc" and a.read_bytes()[:8] == b"PXR-USDC"
     assert a.read_bytes() == b.read_bytes()
+
+
+def test_inspect_of_a_written_scene_says_what_made_it(outdir):
+    from usdgarment.usd import describe_stage
+
+    text = describe_stage(outdir / "scene.usda")
+    assert f"garment: written by usdgarment process from {EXAMPLE.resolve()}" in text
+    assert "sketch /Sketches/pantleg" in text and "bend_spread 6.0" in text
+    assert "garment:" not in describe_stage(EXAMPLE)  # an input stage: its sketches instead

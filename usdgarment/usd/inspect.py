@@ -8,6 +8,7 @@ from pxr import UsdGeom
 
 from usdgarment.usd.read_body import read_body
 from usdgarment.usd.read_sketch import read_sketches
+from usdgarment.usd.scene import garment_settings_of
 from usdgarment.usd.stage import _stage_file, open_stage
 
 
@@ -16,8 +17,9 @@ def describe_stage(path: str | Path) -> str:
 
     Lists the stage's units and up axis; the body (mesh and skeleton prims, points,
     triangles, joints, height in cm, each pose by name and time code with its largest
-    displacement from rest); every sketch with its attributes and each stroke's kind,
-    side, pin and point count.
+    displacement from rest); for a scene or garment written by ``process``, what made it
+    (input, sketch, iterations, fabric, folds options); every sketch with its attributes
+    and each stroke's kind, side, pin and point count.
 
     Raises
     ------
@@ -43,6 +45,15 @@ def describe_stage(path: str | Path) -> str:
     for t, name, posed in zip(body.times, body.pose_names, body.posed_points, strict=True):
         move = float(np.linalg.norm(posed - body.points, axis=1).max())
         lines.append(f"    {name} @ time {t:g} (max displacement {move:.1f} cm)")
+    settings = None if sketches else garment_settings_of(stage)
+    if settings:
+        folds = ", ".join(f"{k} {v}" for k, v in sorted(settings.get("folds", {}).items()))
+        made = {k: settings.get(k, "?") for k in ("input", "sketch", "iterations", "fabric")}
+        lines.append(
+            f"garment: written by usdgarment process from {made['input']} (sketch "
+            f"{made['sketch']}, iterations {made['iterations']}, fabric {made['fabric']}; "
+            f"folds {folds or '?'})"
+        )
     lines.append(f"sketches: {len(sketches)}")
     for s in sketches:
         kinds = Counter(st.kind for st in s.strokes)

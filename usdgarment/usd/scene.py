@@ -57,8 +57,12 @@ def read_garment_settings(path: str | Path) -> dict | None:
     sketch prim, iterations, fabric, folds options) as a plain dict; None for a stage
     holding garment sketches (an input) or no such data."""
     stage = open_stage(path)
-    if read_sketches(stage):
-        return None
+    return None if read_sketches(stage) else garment_settings_of(stage)
+
+
+def garment_settings_of(stage) -> dict | None:
+    """The ``customData["usdgarment"]`` of an open stage's garment prim (the default prim,
+    else /Garment) as a plain dict, or None."""
     prim = stage.GetDefaultPrim()
     if not prim or not prim.IsValid():
         prim = stage.GetPrimAtPath("/Garment")
