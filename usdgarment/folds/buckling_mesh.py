@@ -386,13 +386,13 @@ class BucklingMesh:
         px, py = x - a[:, 0], y - a[:, 1]
         wb = (px * (c[:, 1] - a[:, 1]) - (c[:, 0] - a[:, 0]) * py) / det
         wc = ((b[:, 0] - a[:, 0]) * py - px * (b[:, 1] - a[:, 1])) / det
-        self._dw = np.stack([1 - wb - wc, wb, wc], axis=1)
+        weights = np.stack([1 - wb - wc, wb, wc], axis=1)
         gi = 2 * ppr[:, None] + T[:, :, 1].astype(np.int64)
         gj = 2 * ppc[:, None] + T[:, :, 0].astype(np.int64)
-        self._didx = self._node(gi, gj)
-        nv = len(self._didx)
+        nodes = self._node(gi, gj)
+        nv = len(nodes)
         self._diamond = sp.csr_matrix(
-            (self._dw.ravel(), (np.repeat(np.arange(nv), 3), self._didx.ravel())),
+            (weights.ravel(), (np.repeat(np.arange(nv), 3), nodes.ravel())),
             shape=(nv, self.control_shape[0] * self.control_shape[1]),
         )
 
