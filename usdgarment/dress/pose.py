@@ -99,6 +99,8 @@ from usdgarment.sketch.garment_mesh import GarmentMesh
 
 __all__ = ["Dressing"]
 
+# The numeric options that Dressing.check_options checks for being finite numbers.
+_NUMBER_OPTIONS = ("clearance", "loose_gap", "sleeve_push", "bend_spread", "weld_tol", "gravity")
 _SEAM_REACH = 3.0  # times the attach tolerance, for border vertices sewn to that panel
 
 log = logging.getLogger(__name__)
@@ -282,36 +284,24 @@ class Dressing:
         )
 
     @staticmethod
-    def check_options(
-        *,
-        clearance: float = 0.2,
-        gravity: float = 0.0,
-        loose_gap: float = 2.0,
-        sleeve_push: float = 0.0,
-        bend_spread: float = 6.0,
-        weld_tol: float = 1.0,
-        exact_pass: str = "auto",
-    ) -> None:
+    def check_options(**options) -> None:
         """Raise ValueError, naming the option, for a value the constructor refuses (what
-        the command line checks before any work)."""
-        for name, v in (
-            ("clearance", clearance),
-            ("loose_gap", loose_gap),
-            ("sleeve_push", sleeve_push),
-            ("bend_spread", bend_spread),
-            ("weld_tol", weld_tol),
-            ("gravity", gravity),
-        ):
+        the command line checks before any work); the options not given are not checked."""
+        for name, v in options.items():
+            if name == "exact_pass":
+                if v not in ("auto", "always", "never"):
+                    raise ValueError(f"exact_pass must be 'auto', 'always' or 'never', got {v!r}")
+                continue
+            if name not in _NUMBER_OPTIONS:
+                raise ValueError(f"unknown option {name!r}")
             if isinstance(v, bool) or not isinstance(v, int | float | np.floating | np.integer):
                 raise ValueError(f"{name} must be a number, got {v!r}")
             if not np.isfinite(v):
                 raise ValueError(f"{name} must be finite, got {v!r}")
-        if bend_spread < 0:
-            raise ValueError(f"bend_spread must be >= 0 cm, got {bend_spread!r}")
-        if not 0.0 <= gravity <= 1.0:
-            raise ValueError(f"gravity must be in [0, 1], got {gravity!r}")
-        if exact_pass not in ("auto", "always", "never"):
-            raise ValueError(f"exact_pass must be 'auto', 'always' or 'never', got {exact_pass!r}")
+        if options.get("bend_spread", 0.0) < 0:
+            raise ValueError(f"bend_spread must be >= 0 cm, got {options['bend_spread']!r}")
+        if not 0.0 <= options.get("gravity", 0.0) <= 1.0:
+            raise ValueError(f"gravity must be in [0, 1], got {options['gravity']!r}")
 
     # ------------------------------------------------------------------ set-up helpers
     def _transfer(self, P, offsets):
