@@ -101,11 +101,9 @@ def _folds_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def _folds_options(args: argparse.Namespace) -> dict:
-    return {
-        name: getattr(args, name)
-        for name in ("gravity", "sleeve_push", "bend_spread", "exact_pass")
-        if getattr(args, name) is not None
-    }
+    from usdgarment.output import FOLDS_OPTIONS
+
+    return {name: getattr(args, name) for name in FOLDS_OPTIONS if getattr(args, name) is not None}
 
 
 def _run(args: argparse.Namespace) -> int:
