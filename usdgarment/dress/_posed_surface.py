@@ -42,6 +42,7 @@ class _PosedSurface:
     def __init__(self, faces: NDArray[np.int64], n_points: int):
         F = np.asarray(faces, dtype=np.int64)
         self.faces = F
+        self._corners = np.ascontiguousarray(F.T)
         m = len(F)
         # Vertex one-rings, padded with the ring's first face.
         vtx = F.ravel()
@@ -83,12 +84,12 @@ class _PosedSurface:
         self.set_tree(points)
 
     def set_geometry(self, points: NDArray[np.float64]) -> None:
-        """The posed points (cm), the triangles' constants for the closest-point search,
-        unit face normals and (area-weighted) unit vertex normals."""
+        """The posed points (cm), unit face normals and (area-weighted) unit vertex normals.
+        The triangles' closest-point constants are made in :meth:`signed_distance`, for
+        the few triangles it searches."""
         B = np.ascontiguousarray(points, dtype=np.float64)
-        K = _triangle_constants(B, self.faces)
-        n = np.cross(K[:, 3:6], K[:, 6:9])
-        self.K = K
+        A = B[self._corners[0]]
+        n = np.cross(B[self._corners[1]] - A, B[self._corners[2]] - A)
         self.normals = n / np.maximum(np.sqrt(np.einsum("ij,ij->i", n, n)), 1e-300)[:, None]
         vn = self._incidence @ n
         norm = np.maximum(np.sqrt(np.einsum("ij,ij->i", vn, vn)), 1e-300)
@@ -184,16 +185,18 @@ class _PosedSurface:
         j = np.where(valid, j, j[:, :1])
         m, deg = len(near), self.ring.shape[1]
         f = self.ring[j].reshape(m, k * deg)
+        # The constants of the searched triangles only (a few thousand of the body's).
+        searched, at = np.unique(f, return_inverse=True)
+        at = at.reshape(m, k * deg)
+        K = _triangle_constants(self.points, self.faces[searched])
         Q = P[near]
-        v, w, feature, dist2 = _closest_on_triangles(
-            np.repeat(Q, k * deg, axis=0), f.ravel(), self.K
-        )
+        v, w, feature, dist2 = _closest_on_triangles(np.repeat(Q, k * deg, axis=0), at.ravel(), K)
         v, w, feature, dist2 = (x.reshape(m, k * deg) for x in (v, w, feature, dist2))
         # Per one-ring: its closest triangle and the sign of the pseudonormal there.
         best = np.argmin(dist2.reshape(m, k, deg), axis=2) + np.arange(k) * deg  # (m, k)
         rows = np.arange(m)[:, None]
         fb, vb, wb = f[rows, best], v[rows, best], w[rows, best]
-        Kb = self.K[fb]
+        Kb = K[at[rows, best]]
         X = Kb[..., 0:3] + vb[..., None] * Kb[..., 3:6] + wb[..., None] * Kb[..., 6:9]
         pn = self._pseudonormal(fb.ravel(), feature[rows, best].ravel()).reshape(m, k, 3)
         side = np.einsum("nkc,nkc->nk", Q[:, None] - X, pn)
