@@ -11,7 +11,12 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from usdgarment.body.distance_field import _TriangleSearch, _validate_mesh, _validate_points
+from usdgarment.body.distance_field import (
+    _closest_on_triangles,
+    _triangle_constants,
+    _validate_mesh,
+    _validate_points,
+)
 
 
 def _validate_influences(
@@ -89,9 +94,11 @@ def transfer_weights(
 ) -> tuple[NDArray[np.int64], NDArray[np.float64]]:
     """Skin weights for arbitrary points from the nearest body surface point (Sec. 6.2).
 
-    Each point takes the closest point of the body surface (exact, over all triangles), blends
-    the weights of that triangle's three vertices with its barycentric coordinates, keeps the
-    ``k`` largest joint weights and renormalises them to sum to 1.
+    Each point takes the closest point of the body surface (exact, over all triangles:
+    libigl's AABB tree), blends the weights of that triangle's three vertices with its
+    barycentric coordinates, keeps the ``k`` largest joint weights and renormalises them to
+    sum to 1. Where the closest point is on an edge or a vertex, the triangles sharing it
+    give the same blend.
 
     Parameters
     ----------
@@ -117,8 +124,10 @@ def transfer_weights(
     if P.shape[0] == 0:
         return np.zeros((0, k), dtype=np.int64), np.zeros((0, k))
 
-    tri, bary, _ = _TriangleSearch(V, F).query(P)
+    tri = _closest_triangles(P, V, F)
     corners = F[tri]  # (p,3)
+    v, w_, _, _ = _closest_on_triangles(P, np.arange(len(tri)), _triangle_constants(V, corners))
+    bary = np.stack([1.0 - v - w_, v, w_], axis=1)
     joints = idx[corners].reshape(P.shape[0], -1)  # (p, 3 kb)
     amounts = (w[corners] * bary[:, :, None]).reshape(P.shape[0], -1)
     dense = np.zeros((P.shape[0], n_joints))
@@ -140,3 +149,18 @@ def transfer_weights(
     indices[:, :kk] = top
     weights[:, :kk] = top_w
     return indices, weights
+
+
+def _closest_triangles(
+    P: NDArray[np.float64], V: NDArray[np.float64], F: NDArray[np.int64]
+) -> NDArray[np.int64]:
+    """(p,) index of a triangle holding the closest surface point of each point (libigl's
+    AABB tree; ten times our centroid k-d trees on the mannequin)."""
+    import igl
+
+    _, tri, _ = igl.point_mesh_squared_distance(
+        np.ascontiguousarray(P, dtype=np.float64),
+        np.ascontiguousarray(V, dtype=np.float64),
+        np.ascontiguousarray(F, dtype=np.int64),
+    )
+    return np.asarray(tri, dtype=np.int64).reshape(-1)
