@@ -21,6 +21,7 @@ import scipy.sparse as sp
 from numpy.typing import NDArray
 from scipy.spatial import cKDTree
 
+from usdgarment._threads import split_rows
 from usdgarment.body.distance_field import (
     _EDGE_AB,
     _EDGE_BC,
@@ -30,6 +31,9 @@ from usdgarment.body.distance_field import (
     _closest_on_triangles,
     _triangle_constants,
 )
+
+# Query points from which nearest() splits the k-d tree query over threads.
+_PARALLEL_QUERIES = 4096
 
 # A point is a conflict (self-intersection seen) when one one-ring puts it more than this
 # inside and another more than this outside; on the surface itself both are ~0 (noise).
@@ -106,13 +110,19 @@ class _PosedSurface:
         )
 
     def nearest(
-        self, P: NDArray[np.float64], k: int = 1, reach: float = np.inf, workers: int = 1
+        self, P: NDArray[np.float64], k: int = 1, reach: float = np.inf
     ) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
         """(n,k) distances (cm) to and indices of the k nearest posed vertices within
-        ``reach`` (inf and ``n_points`` beyond it), on ``workers`` threads."""
-        dist, j = self.tree.query(P, k=k, distance_upper_bound=reach, workers=workers)
-        dist = np.asarray(dist).reshape(len(P), k)
-        j = np.asarray(j).reshape(len(P), k)
+        ``reach`` (inf and ``n_points`` beyond it); thousands of points are split over the
+        caller's thread and the pool's (scipy's own ``workers`` start threads per call,
+        which costs more than they save at this size)."""
+
+        def block(a, b):
+            return self.tree.query(P[a:b], k=k, distance_upper_bound=reach)
+
+        parts = split_rows(block, len(P), _PARALLEL_QUERIES)
+        dist = np.concatenate([np.reshape(d, (-1, k)) for d, _ in parts])
+        j = np.concatenate([np.reshape(i, (-1, k)) for _, i in parts])
         found = j < len(self._used)
         j = np.where(found, self._used[np.minimum(j, len(self._used) - 1)], self.n_points)
         return dist, j

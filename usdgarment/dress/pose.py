@@ -82,7 +82,7 @@ import scipy.sparse as sp
 from numpy.typing import NDArray
 from scipy import ndimage
 
-from usdgarment._threads import THREADS, submit
+from usdgarment._threads import submit
 from usdgarment.body.body import Body
 from usdgarment.body.distance_field import DistanceField
 from usdgarment.body.skinning import transfer_weights
@@ -640,8 +640,8 @@ class Dressing:
         itself near the garment."""
         S = self._posed_surface(k)
         B, Nv = S.points, S.vertex_normals
-        # All cores: the worker thread has finished the posed body by now.
-        dist, j = S.nearest(V, 1, self._posed_reach, workers=THREADS)
+        # On both threads: the worker has finished the posed body by now.
+        dist, j = S.nearest(V, 1, self._posed_reach)
         j1 = np.minimum(j[:, 0], len(B) - 1)
         s = np.einsum("ij,ij->i", V - B[j1], Nv[j1])
         idx = np.flatnonzero(np.isfinite(dist[:, 0]) & (s < self._posed_screen))
