@@ -64,10 +64,11 @@ pose (Sec. 6.2):
 Set-up cost: skin-weight transfer for control points and refined vertices (exact closest
 triangles, each part's garment from its own body triangles: ``BodyPart.skin_faces``).
 Per-pose cost (``benchmarks/bench_dress.py``; the shirt, 11,742 fold vertices, 2 cores):
-about 20 ms median: the buckling-mesh evaluation (4.5 ms alone, panels of one grid shape
+20-22 ms median: the buckling-mesh evaluation (4.5 ms alone, panels of one grid shape
 stacked), a few matrix blends, one trilinear field lookup per refined vertex, the posed
-body's k-d tree and geometry (on a worker thread, beside the evaluation), step 5's
-nearest-vertex query (all cores) and its local distances for the vertices near the body;
+body's k-d tree and normals (on a worker thread, beside the evaluation), step 5's
+nearest-vertex query (split over both threads) and its local distances for the vertices
+near the body;
 a pose where the body intersects itself near the garment adds step 6's winding numbers
 (about 70 ms).
 """
