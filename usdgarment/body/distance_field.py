@@ -595,12 +595,15 @@ class DistanceField:
         if not np.isfinite(clearance):
             raise ValueError(f"clearance must be finite, got {clearance}")
         eps = 0.01 * self._voxel
-        active = np.flatnonzero(self._sample(P) < clearance)
-        for _ in range(max_iter):
+        d = self._sample(P)
+        active = np.flatnonzero(d < clearance)
+        d = d[active]
+        for i in range(max_iter):
             if active.size == 0:
                 return P
             X = P[active]
-            d = self._sample(X)
+            if i > 0:
+                d = self._sample(X)
             keep = d < clearance
             active, X, d = active[keep], X[keep], d[keep]
             if active.size == 0:

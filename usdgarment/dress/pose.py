@@ -560,10 +560,7 @@ class Dressing:
             if self.smooth_push:
                 D = self._smooth_displacement(D)
             moved = np.flatnonzero(np.einsum("ij,ij->i", D, D) > 0)
-            q2 = q[moved] + D[moved]
-            short = np.flatnonzero(self.field.sample(q2) < self.clearance)
-            if len(short):
-                q2[short] = self.field.push_out(q2[short], self.clearance)
+            q2 = self.field.push_out(q[moved] + D[moved], self.clearance)
             V[moved] += np.einsum("nj,nji->ni", q2 - q[moved], L[moved])
         overlaps = True
         if self.posed_pass:
