@@ -11,12 +11,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from usdgarment.body.distance_field import (
-    _closest_on_triangles,
-    _triangle_constants,
-    _validate_mesh,
-    _validate_points,
-)
+from usdgarment.body.distance_field import _closest_points, _validate_mesh, _validate_points
 
 
 def _validate_influences(
@@ -126,8 +121,7 @@ def transfer_weights(
 
     tri = _closest_triangles(P, V, F)
     corners = F[tri]  # (p,3)
-    v, w_, _, _ = _closest_on_triangles(P, np.arange(len(tri)), _triangle_constants(V, corners))
-    bary = np.stack([1.0 - v - w_, v, w_], axis=1)
+    _, _, bary, _ = _closest_points(V, corners, P, np.arange(len(tri)))
     joints = idx[corners].reshape(P.shape[0], -1)  # (p, 3 kb)
     amounts = (w[corners] * bary[:, :, None]).reshape(P.shape[0], -1)
     dense = np.zeros((P.shape[0], n_joints))
