@@ -128,10 +128,10 @@ def _closest_pairs(
         v, w, feature[e] = np.where(e, 1.0, v), np.where(e, 0.0, w), _VERT_B
         e = (d1 <= 0) & (d2 <= 0)
         v, w, feature[e] = np.where(e, 0.0, v), np.where(e, 0.0, w), _VERT_A
-    zero = np.zeros_like(d1)
     bad = ~(np.isfinite(v) & np.isfinite(w))
     if bad.any():
-        corners = np.stack([zero[bad], d1[bad] - 0.5 * aa[bad], d2[bad] - 0.5 * cc[bad]], axis=1)
+        zero = np.zeros(np.count_nonzero(bad))
+        corners = np.stack([zero, d1[bad] - 0.5 * aa[bad], d2[bad] - 0.5 * cc[bad]], axis=1)
         nearest = np.argmax(corners, axis=1)  # max of p.x - |x|^2/2 over the corners
         v[bad] = nearest == 1
         w[bad] = nearest == 2
