@@ -67,10 +67,9 @@ Per-pose cost (``benchmarks/bench_dress.py``; the shirt, 11,742 fold vertices, 2
 20-22 ms median: the buckling-mesh evaluation (4.5 ms alone, panels of one grid shape
 stacked), a few matrix blends, one trilinear field lookup per refined vertex, the posed
 body's k-d tree and normals (on a worker thread, beside the evaluation), step 5's
-nearest-vertex query (split over both threads) and its local distances for the vertices
-near the body;
-a pose where the body intersects itself near the garment adds step 6's winding numbers
-(about 70 ms).
+nearest-vertex query (split over the threads) and its local distances for the vertices
+near the body; a pose where the body intersects itself near the garment adds step 6's
+winding numbers (about 70 ms).
 """
 
 from __future__ import annotations
@@ -525,7 +524,7 @@ class Dressing:
         The posed body's k-d tree and geometry and the refined vertices' blended skinning
         transforms are computed on a worker thread while steps 1-4 run (scipy's k-d tree
         and numpy's large array operations do not hold the GIL); step 5's nearest-vertex
-        query runs on all cores. The result does not depend on the timing. Not
+        query is split over the threads. The result does not depend on the timing. Not
         thread-safe: one Dressing poses one frame at a time.
 
         Returns
