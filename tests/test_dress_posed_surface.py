@@ -102,3 +102,28 @@ def test_a_stray_vertex_is_not_searched(sphere):
     np.testing.assert_allclose(d, ref, atol=1e-9)
     _, j = S.nearest(P, 2)
     assert np.all(j < len(V))
+
+
+def test_nearest_matches_a_brute_force_search(sphere):
+    """The k nearest vertices within reach, and none (inf, ``n_points``) past the reach or
+    past the mesh's vertex count (pykdtree returns a sentinel there, not inf)."""
+    V, F = sphere
+    S = _PosedSurface(F, len(V))
+    S.set_points(V)
+    rng = np.random.default_rng(5)
+    P = rng.uniform(-14.0, 14.0, size=(500, 3))
+    dist, j = S.nearest(P, 3, reach=4.0)
+    D = np.linalg.norm(P[:, None] - V[None], axis=2)
+    ref = np.sort(D, axis=1)[:, :3]
+    within = ref < 4.0
+    assert within.any() and (~within).any()
+    np.testing.assert_allclose(dist[within], ref[within], atol=1e-12)
+    np.testing.assert_allclose(
+        D[np.arange(500)[:, None], np.minimum(j, len(V) - 1)][within], ref[within]
+    )
+    assert np.all(np.isinf(dist[~within])) and np.all(j[~within] == len(V))
+    tri = _PosedSurface(np.array([[0, 1, 2]]), 3)
+    tri.set_points(np.eye(3))
+    d5, j5 = tri.nearest(np.zeros((1, 3)), 5)
+    assert np.all(np.isfinite(d5[0, :3])) and np.all(np.isinf(d5[0, 3:]))
+    assert np.all(j5[0, 3:] == 3)

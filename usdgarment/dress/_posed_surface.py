@@ -19,9 +19,8 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 from numpy.typing import NDArray
-from scipy.spatial import cKDTree
+from pykdtree.kdtree import KDTree
 
-from usdgarment._threads import split_rows
 from usdgarment.body.distance_field import (
     _EDGE_AB,
     _EDGE_BC,
@@ -31,9 +30,6 @@ from usdgarment.body.distance_field import (
     _closest_on_triangles,
     _triangle_constants,
 )
-
-# Query points from which nearest() splits the k-d tree query over threads.
-_PARALLEL_QUERIES = 4096
 
 # A point is a conflict (self-intersection seen) when one one-ring puts it more than this
 # inside and another more than this outside; on the surface itself both are ~0 (noise).
@@ -101,31 +97,22 @@ class _PosedSurface:
         self.points = B
 
     def set_tree(self, points: NDArray[np.float64]) -> None:
-        """The k-d tree of the posed points (scipy builds it without holding the GIL)."""
-        # Unbalanced, uncompacted: half the build time, queries as fast here.
-        self.tree = cKDTree(
-            np.ascontiguousarray(np.asarray(points, dtype=np.float64)[self._used]),
-            balanced_tree=False,
-            compact_nodes=False,
-        )
+        """The k-d tree of the posed points (pykdtree builds it without holding the GIL)."""
+        self.tree = KDTree(np.ascontiguousarray(np.asarray(points, dtype=np.float64)[self._used]))
 
     def nearest(
         self, P: NDArray[np.float64], k: int = 1, reach: float = np.inf
     ) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
         """(n,k) distances (cm) to and indices of the k nearest posed vertices within
-        ``reach`` (inf and ``n_points`` beyond it); thousands of points are split over the
-        caller's thread and the pool's (scipy's own ``workers`` start threads per call,
-        which costs more than they save at this size)."""
-
-        def block(a, b):
-            return self.tree.query(P[a:b], k=k, distance_upper_bound=reach)
-
-        parts = split_rows(block, len(P), _PARALLEL_QUERIES)
-        dist = np.concatenate([np.reshape(d, (-1, k)) for d, _ in parts])
-        j = np.concatenate([np.reshape(i, (-1, k)) for _, i in parts])
-        found = j < len(self._used)
+        ``reach`` (inf and ``n_points`` beyond it)."""
+        P = np.ascontiguousarray(np.asarray(P, dtype=np.float64).reshape(-1, 3))
+        bound = None if not np.isfinite(reach) else float(reach)
+        dist, j = self.tree.query(P, k=k, distance_upper_bound=bound)
+        dist = np.reshape(dist, (-1, k))
+        j = np.reshape(j, (-1, k)).astype(np.int64)
+        found = j < len(self._used)  # pykdtree: no neighbour is an index >= the tree size
         j = np.where(found, self._used[np.minimum(j, len(self._used) - 1)], self.n_points)
-        return dist, j
+        return np.where(found, dist, np.inf), j
 
     def _pseudonormal(self, f, feature):
         """Angle-weighted pseudonormal of the closest ``feature`` (distance_field codes)

@@ -536,7 +536,6 @@ class Dressing:
         jobs = {"frames": submit(self._vertex_frames, M)}
         if self.posed_pass:
             jobs["tree"] = submit(self._posed_tree, k)
-            jobs["geometry"] = submit(self._posed_surface, k)
         try:
             return self._pose(k, jobs)
         finally:  # no worker task outlives the call (it would write the next pose's state)
@@ -546,6 +545,12 @@ class Dressing:
     def _pose(self, k, jobs):
         """Steps 1-6 for pose k, with :meth:`pose`'s worker jobs."""
         V = self._evaluate(self.control_points(k))
+        if self.posed_pass:
+            # Step 5's screen query on the worker while step 4 runs here (the k-d tree
+            # query does not hold the GIL); step 4 works on a copy of V and the vertices
+            # it moves are asked again in step 5.
+            jobs["screen"] = submit(self._screen_query, jobs["tree"], V)
+            jobs["geometry"] = submit(self._posed_surface, k)
         L, t, Linv = jobs["frames"].result()
         q = np.einsum("nj,nji->ni", V - t, Linv)
         d = self.field.sample(q)
@@ -560,12 +565,17 @@ class Dressing:
                 D = self._smooth_displacement(D)
             moved = np.flatnonzero(np.einsum("ij,ij->i", D, D) > 0)
             q2 = self.field.push_out(q[moved] + D[moved], self.clearance)
+            V = V.copy()
             V[moved] += np.einsum("nj,nji->ni", q2 - q[moved], L[moved])
+        else:
+            moved = hit
         overlaps = True
         if self.posed_pass:
-            jobs["tree"].result()
             jobs["geometry"].result()
-            V, overlaps = self._posed_pass(V, k)
+            dist, j = jobs["screen"].result()
+            if len(moved):
+                dist[moved], j[moved] = self._surface.nearest(V[moved], 1, self._posed_reach)
+            V, overlaps = self._posed_pass(V, k, dist, j)
         if self.exact_pass == "always" or (self.exact_pass == "auto" and overlaps):
             V = self._exact_pass(V, k)
         return V
@@ -631,14 +641,19 @@ class Dressing:
             out[s] = Gs.reshape(-1, 3)
         return out
 
-    def _posed_pass(self, V, k):
+    def _screen_query(self, tree, V):
+        """The nearest posed body vertex of every vertex of V within step 5's reach, once
+        the ``tree`` job has built the k-d tree (worker thread)."""
+        tree.result()
+        return self._surface.nearest(V, 1, self._posed_reach)
+
+    def _posed_pass(self, V, k, dist, j):
         """Step 5 (see the module docstring) on pose k's posed body (its geometry and k-d
-        tree set). Returns the moved V and whether the posed body was seen intersecting
-        itself near the garment."""
+        tree set), with the (n,1) distances to and indices of the nearest posed body
+        vertex of every vertex of V (:meth:`_screen_query`). Returns the moved V and
+        whether the posed body was seen intersecting itself near the garment."""
         S = self._posed_surface(k)
         B, Nv = S.points, S.vertex_normals
-        # On both threads: the worker has finished the posed body by now.
-        dist, j = S.nearest(V, 1, self._posed_reach)
         j1 = np.minimum(j[:, 0], len(B) - 1)
         s = np.einsum("ij,ij->i", V - B[j1], Nv[j1])
         idx = np.flatnonzero(np.isfinite(dist[:, 0]) & (s < self._posed_screen))
