@@ -536,6 +536,7 @@ class Dressing:
         jobs = {"frames": submit(self._vertex_frames, M)}
         if self.posed_pass:
             jobs["tree"] = submit(self._posed_tree, k)
+            jobs["geometry"] = submit(self._posed_surface, k)
         try:
             return self._pose(k, jobs)
         finally:  # no worker task outlives the call (it would write the next pose's state)
@@ -550,7 +551,6 @@ class Dressing:
             # query does not hold the GIL); step 4 works on a copy of V and the vertices
             # it moves are asked again in step 5.
             jobs["screen"] = submit(self._screen_query, jobs["tree"], V)
-            jobs["geometry"] = submit(self._posed_surface, k)
         L, t, Linv = jobs["frames"].result()
         q = np.einsum("nj,nji->ni", V - t, Linv)
         d = self.field.sample(q)
