@@ -1,11 +1,15 @@
 """The local signed distance of steps 5-6 (usdgarment/dress/_posed_surface.py) against
 libigl's exact distance and winding-number sign."""
 
+import multiprocessing
+import os
+
 import igl
 import numpy as np
 import pytest
 import trimesh
 
+from usdgarment.dress import _posed_surface as posed_surface
 from usdgarment.dress._posed_surface import _PosedSurface
 
 
@@ -104,9 +108,12 @@ def test_a_stray_vertex_is_not_searched(sphere):
     assert np.all(j < len(V))
 
 
-def test_nearest_matches_a_brute_force_search(sphere):
+@pytest.mark.parametrize("forked", [False, True])
+def test_nearest_matches_a_brute_force_search(sphere, forked, monkeypatch):
     """The k nearest vertices within reach, and none (inf, ``n_points``) past the reach or
-    past the mesh's vertex count (pykdtree returns a sentinel there, not inf)."""
+    past the mesh's vertex count (pykdtree returns a sentinel there, not inf); the same
+    with scipy's tree, which a forked process uses."""
+    monkeypatch.setattr(posed_surface, "_FORKED", forked)
     V, F = sphere
     S = _PosedSurface(F, len(V))
     S.set_points(V)
@@ -127,3 +134,30 @@ def test_nearest_matches_a_brute_force_search(sphere):
     d5, j5 = tri.nearest(np.zeros((1, 3)), 5)
     assert np.all(np.isfinite(d5[0, :3])) and np.all(np.isinf(d5[0, 3:]))
     assert np.all(j5[0, 3:] == 3)
+
+
+_INHERITED = {}  # what a forked child finds in its copy of this process
+
+
+def _child_nearest():
+    S, P = _INHERITED["surface"], _INHERITED["points"]
+    before = S.nearest(P, 2)  # the tree built before the fork
+    S.set_points(S.points)
+    return before, S.nearest(P, 2)
+
+
+@pytest.mark.skipif(not hasattr(os, "fork"), reason="needs fork")
+def test_a_forked_process_can_query(sphere):
+    """GNU OpenMP's thread pool (pykdtree's queries) does not survive a fork: a child's
+    query on it would hang. A forked process uses scipy's tree, the same neighbours."""
+    V, F = sphere
+    S = _PosedSurface(F, len(V))
+    S.set_points(V)
+    P = np.random.default_rng(7).uniform(-12.0, 12.0, size=(20000, 3))
+    ref = S.nearest(P, 2)  # starts the OpenMP threads in this process
+    _INHERITED.update(surface=S, points=P)
+    with multiprocessing.get_context("fork").Pool(1) as workers:
+        before, after = workers.apply_async(_child_nearest).get(timeout=60)
+    for got in (before, after):
+        np.testing.assert_array_equal(got[1], ref[1])
+        np.testing.assert_allclose(got[0], ref[0], rtol=0, atol=1e-12)

@@ -16,10 +16,13 @@ edge), built once from the rest mesh.
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 import scipy.sparse as sp
 from numpy.typing import NDArray
 from pykdtree.kdtree import KDTree
+from scipy.spatial import cKDTree
 
 from usdgarment.body.distance_field import (
     _EDGE_AB,
@@ -30,6 +33,19 @@ from usdgarment.body.distance_field import (
     _closest_on_triangles,
     _triangle_constants,
 )
+
+# pykdtree's queries run on GNU OpenMP threads, whose pool does not survive a fork (a
+# child's first query would hang): a process forked from one that has posed a garment uses
+# scipy's k-d tree instead (the same nearest vertices; 1.6 times slower).
+_FORKED = False
+
+
+def _forked() -> None:
+    global _FORKED
+    _FORKED = True
+
+
+os.register_at_fork(after_in_child=_forked)
 
 # A point is a conflict (self-intersection seen) when one one-ring puts it more than this
 # inside and another more than this outside; on the surface itself both are ~0 (noise).
@@ -97,8 +113,11 @@ class _PosedSurface:
         self.points = B
 
     def set_tree(self, points: NDArray[np.float64]) -> None:
-        """The k-d tree of the posed points (pykdtree builds it without holding the GIL)."""
-        self.tree = KDTree(np.ascontiguousarray(np.asarray(points, dtype=np.float64)[self._used]))
+        """The k-d tree of the posed points (built without holding the GIL)."""
+        self._tree_points = points
+        P = np.ascontiguousarray(np.asarray(points, dtype=np.float64)[self._used])
+        # Unbalanced, uncompacted cKDTree: half the build time, queries as fast here.
+        self.tree = cKDTree(P, balanced_tree=False, compact_nodes=False) if _FORKED else KDTree(P)
 
     def nearest(
         self, P: NDArray[np.float64], k: int = 1, reach: float = np.inf
@@ -106,8 +125,14 @@ class _PosedSurface:
         """(n,k) distances (cm) to and indices of the k nearest posed vertices within
         ``reach`` (inf and ``n_points`` beyond it)."""
         P = np.ascontiguousarray(np.asarray(P, dtype=np.float64).reshape(-1, 3))
-        bound = None if not np.isfinite(reach) else float(reach)
-        dist, j = self.tree.query(P, k=k, distance_upper_bound=bound)
+        if isinstance(self.tree, KDTree):
+            if _FORKED:  # a tree built before a fork: its query would hang here
+                self.set_tree(self._tree_points)
+                return self.nearest(P, k, reach)
+            bound = float(reach) if np.isfinite(reach) else None
+            dist, j = self.tree.query(P, k=k, distance_upper_bound=bound)
+        else:
+            dist, j = self.tree.query(P, k=k, distance_upper_bound=reach)
         dist = np.reshape(dist, (-1, k))
         j = np.reshape(j, (-1, k)).astype(np.int64)
         found = j < len(self._used)  # pykdtree: no neighbour is an index >= the tree size
