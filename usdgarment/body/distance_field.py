@@ -59,9 +59,9 @@ def _flat_index(ijk: NDArray[np.int64], strides: NDArray[np.int64]) -> NDArray[n
 
 def _triangle_constants(V: NDArray[np.float64], F: NDArray[np.int64]) -> NDArray[np.float64]:
     """(m,12) per triangle: A, B - A, C - A and the dot products ab.ab, ab.ac, ac.ac."""
-    A = V[F[:, 0]]
-    ab = V[F[:, 1]] - A
-    ac = V[F[:, 2]] - A
+    A = np.take(V, F[:, 0], axis=0)
+    ab = np.take(V, F[:, 1], axis=0) - A
+    ac = np.take(V, F[:, 2], axis=0) - A
     dots = np.stack(
         [
             np.einsum("ij,ij->i", ab, ab),
@@ -95,7 +95,7 @@ def _closest_pairs(
     the region of the closest point (``_FACE``, a vertex or an edge code) and the squared
     distance. A degenerate (zero-area) triangle falls back to its nearest vertex.
     """
-    k = K[tri]
+    k = np.take(K, tri, axis=0)  # a row gather, several times as fast as K[tri]
     ap = P - k[:, 0:3]
     ab = k[:, 3:6]
     ac = k[:, 6:9]
@@ -413,6 +413,10 @@ class DistanceField:
         self._voxel = float(voxel)
         self._flat = grid.reshape(-1)
         self._strides = np.array([grid.shape[1] * grid.shape[2], grid.shape[2], 1])
+        self._cells = np.array(grid.shape) - 1  # cells per axis (int64)
+        self._last = self._cells.astype(np.float64)  # the highest sample index, as a float
+        self._lo = origin
+        self._hi = origin + self._voxel * self._last
         self._V = None if vertices is None else np.asarray(vertices, dtype=np.float64)
         self._F = None if faces is None else np.asarray(faces, dtype=np.int64)
         self._search: _TriangleSearch | None = None
@@ -505,7 +509,7 @@ class DistanceField:
     @property
     def bounds(self) -> NDArray[np.float64]:
         """(2,3) float64, the first and the last sample positions in cm."""
-        return np.stack([self._origin, self._origin + self._voxel * (np.array(self.shape) - 1)])
+        return np.stack([self._lo, self._hi])
 
     # ------------------------------------------------------------------ queries
     def sample(self, P: ArrayLike) -> NDArray[np.float64]:
@@ -631,9 +635,8 @@ class DistanceField:
                 ]
             )
         # Trilinear in the cell around P (clamped to the box), x first, then y, then z.
-        shape = np.array(self._grid.shape)
-        u = np.clip((P - self._origin) / self._voxel, 0.0, shape - 1)
-        i0 = np.minimum(np.floor(u).astype(np.int64), shape - 2)
+        u = np.minimum(np.maximum((P - self._origin) / self._voxel, 0.0), self._last)  # np.clip
+        i0 = np.minimum(np.floor(u).astype(np.int64), self._cells - 1)
         t = u - i0
         s0, s1 = int(self._strides[0]), int(self._strides[1])
         base = _flat_index(i0, self._strides)
@@ -649,7 +652,9 @@ class DistanceField:
         z0 = (v[0] * ux + v[4] * tx) * uy + (v[2] * ux + v[6] * tx) * ty
         z1 = (v[1] * ux + v[5] * tx) * uy + (v[3] * ux + v[7] * tx) * ty
         d = z0 * (1.0 - tz) + z1 * tz
-        lo, hi = self.bounds
+        lo, hi = self._lo, self._hi
+        if np.all(P.min(axis=0) >= lo) and np.all(P.max(axis=0) <= hi):
+            return d  # all in the box (the usual case): no per-point test
         out = np.flatnonzero(np.any((P < lo) | (P > hi), axis=1))
         if out.size == 0:
             return d
@@ -673,10 +678,14 @@ class DistanceField:
                 ]
             )
         h = self._voxel
-        lo, hi = self.bounds
+        lo, hi = self._lo, self._hi
         g = np.zeros_like(P)
-        inside = np.all((P >= lo) & (P <= hi), axis=1)
-        X = P[inside]
+        if np.all(P.min(axis=0) >= lo) and np.all(P.max(axis=0) <= hi):
+            inside = np.ones(len(P), bool)  # all in the box (the usual case)
+            X = P
+        else:
+            inside = np.all((P >= lo) & (P <= hi), axis=1)
+            X = P[inside]
         k = X.shape[0]
         if k:
             # Central differences, the stencil shortened at the box faces to stay inside.

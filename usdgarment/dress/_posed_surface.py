@@ -104,8 +104,13 @@ class _PosedSurface:
         The triangles' closest-point constants are made in :meth:`signed_distance`, for
         the few triangles it searches."""
         B = np.ascontiguousarray(points, dtype=np.float64)
-        A = B[self._corners[0]]
-        n = np.cross(B[self._corners[1]] - A, B[self._corners[2]] - A)
+        # np.take: row gathers several times as fast as fancy indexing, the same values.
+        A = np.take(B, self._corners[0], axis=0)
+        u = np.take(B, self._corners[1], axis=0)
+        u -= A
+        v = np.take(B, self._corners[2], axis=0)
+        v -= A
+        n = np.cross(u, v)
         self.normals = n / np.maximum(np.sqrt(np.einsum("ij,ij->i", n, n)), 1e-300)[:, None]
         vn = self._incidence @ n
         norm = np.maximum(np.sqrt(np.einsum("ij,ij->i", vn, vn)), 1e-300)
@@ -206,19 +211,19 @@ class _PosedSurface:
         valid = j < nv
         j = np.where(valid, j, j[:, :1])
         m, deg = len(near), self.ring.shape[1]
-        f = self.ring[j].reshape(m, k * deg)
+        f = np.take(self.ring, j, axis=0).reshape(m, k * deg)
         # The constants of the searched triangles only (a few thousand of the body's).
         searched, at = np.unique(f, return_inverse=True)
         at = at.reshape(m, k * deg)
-        K = _triangle_constants(self.points, self.faces[searched])
-        Q = P[near]
+        K = _triangle_constants(self.points, np.take(self.faces, searched, axis=0))
+        Q = np.take(P, near, axis=0)
         v, w, feature, dist2 = _closest_on_triangles(np.repeat(Q, k * deg, axis=0), at.ravel(), K)
         v, w, feature, dist2 = (x.reshape(m, k * deg) for x in (v, w, feature, dist2))
         # Per one-ring: its closest triangle and the sign of the pseudonormal there.
         best = np.argmin(dist2.reshape(m, k, deg), axis=2) + np.arange(k) * deg  # (m, k)
         rows = np.arange(m)[:, None]
         fb, vb, wb = f[rows, best], v[rows, best], w[rows, best]
-        Kb = K[at[rows, best]]
+        Kb = np.take(K, at[rows, best], axis=0)
         X = Kb[..., 0:3] + vb[..., None] * Kb[..., 3:6] + wb[..., None] * Kb[..., 6:9]
         pn = self._pseudonormal(fb.ravel(), feature[rows, best].ravel()).reshape(m, k, 3)
         side = np.einsum("nkc,nkc->nk", Q[:, None] - X, pn)

@@ -655,7 +655,7 @@ class Dressing:
         S = self._posed_surface(k)
         B, Nv = S.points, S.vertex_normals
         j1 = np.minimum(j[:, 0], len(B) - 1)
-        s = np.einsum("ij,ij->i", V - B[j1], Nv[j1])
+        s = np.einsum("ij,ij->i", V - np.take(B, j1, axis=0), np.take(Nv, j1, axis=0))
         idx = np.flatnonzero(np.isfinite(dist[:, 0]) & (s < self._posed_screen))
         # The two nearest vertices of the screened ones.
         nearest = S.nearest(V[idx], 2, self._posed_reach)[1]

@@ -475,8 +475,8 @@ class BucklingMesh:
     # Written for points with any leading axes (..., nr, nc, 3): a stack of meshes of one
     # topology (:meth:`stack`) evaluates in one pass with its per-mesh constants stacked.
     def _control_normals_raw(self, P):
-        du = P[..., self._jp, :] - P[..., self._jm, :]
-        dv = P[..., self._ip, :, :] - P[..., self._im, :, :]
+        du = np.take(P, self._jp, axis=-2) - np.take(P, self._jm, axis=-2)
+        dv = np.take(P, self._ip, axis=-3) - np.take(P, self._im, axis=-3)
         return _cross(du, dv)
 
     def _grid_normals_raw(self, Ps):
@@ -493,18 +493,20 @@ class BucklingMesh:
         return np.clip(self.tension_gain * (d / d0 - 1.0), -0.5, 1.0)
 
     def _u_pass(self, P, tau):
-        m = ((1.0 - tau) * self._fu)[..., None] * (P[..., self._jp, :] - P[..., self._jm, :])
+        m = ((1.0 - tau) * self._fu)[..., None] * (
+            np.take(P, self._jp, axis=-2) - np.take(P, self._jm, axis=-2)
+        )
         H = self._Hu
         return (
-            H[0][:, None] * P[..., self._cj0, :]
-            + H[1][:, None] * m[..., self._cj0, :]
-            + H[2][:, None] * P[..., self._cj1, :]
-            + H[3][:, None] * m[..., self._cj1, :]
+            H[0][:, None] * np.take(P, self._cj0, axis=-2)
+            + H[1][:, None] * np.take(m, self._cj0, axis=-2)
+            + H[2][:, None] * np.take(P, self._cj1, axis=-2)
+            + H[3][:, None] * np.take(m, self._cj1, axis=-2)
         )
 
     def _v_pass(self, C, tau):
         m = ((1.0 - tau) * self._fv[:, None])[..., None] * (
-            C[..., self._ip, :, :] - C[..., self._im, :, :]
+            np.take(C, self._ip, axis=-3) - np.take(C, self._im, axis=-3)
         )
         return self._along(self._hermite_v, np.concatenate([C, m], axis=-3), -3)
 
@@ -609,23 +611,30 @@ class BucklingMesh:
 
         # Step 4: axis-aligned folds, middle columns pushed out to keep horizontal threads.
         odd = self._odd_cols
-        left, right = P[..., self._jl[odd], :], P[..., self._jr[odd], :]
+        left, right = np.take(P, self._jl[odd], axis=-2), np.take(P, self._jr[odd], axis=-2)
         d = _norm(right - left)
-        h_now = np.einsum("...k,...k->...", P[..., odd, :] - 0.5 * (left + right), Nc[..., odd, :])
+        Nodd = np.take(Nc, odd, axis=-2)
+        h_now = np.einsum("...k,...k->...", np.take(P, odd, axis=-2) - 0.5 * (left + right), Nodd)
         h_new = np.sqrt(np.maximum(0.25 * (self._L0_mid**2 - d**2), 0.0))
         delta = np.maximum(h_new - h_now, 0.0)
-        P[..., odd, :] += delta[..., None] * Nc[..., odd, :]
+        P[..., odd, :] += delta[..., None] * Nodd
 
         # Step 1: cardinal spline with distance-dependent tension.
-        tau_u = self._tension(_norm(P[..., self._jp, :] - P[..., self._jm, :]), self._d0_u)
+        tau_u = self._tension(
+            _norm(np.take(P, self._jp, axis=-2) - np.take(P, self._jm, axis=-2)), self._d0_u
+        )
         C = self._u_pass(P, tau_u)
-        tau_v = self._tension(_norm(C[..., self._ip, :, :] - C[..., self._im, :, :]), self._d0_v)
+        tau_v = self._tension(
+            _norm(np.take(C, self._ip, axis=-3) - np.take(C, self._im, axis=-3)), self._d0_v
+        )
         Ps = self._v_pass(C, tau_v)
 
         # Step 2: diamond mode on the six triangles of the black points.
         Qf = P.reshape(*lead, nr * nc, 3).copy()
         Ncf = Nc.reshape(*lead, nr * nc, 3)
-        Qf[..., self._white_idx, :] -= self._depth[..., None] * Ncf[..., self._white_idx, :]
+        Qf[..., self._white_idx, :] -= self._depth[..., None] * np.take(
+            Ncf, self._white_idx, axis=-2
+        )
         Pd = self._along(self._diamond, Qf, -2)
 
         Pf = P.reshape(*lead, nr * nc, 3)
@@ -635,15 +644,15 @@ class BucklingMesh:
         alpha_p = np.sqrt(1.0 - np.minimum(s_ax, 1.0) ** 2)
 
         # Step 3: twist mode, per patch.
-        U = Pf[..., nd[6], :] - Pf[..., nd[4], :]
-        V = Pf[..., nd[2], :] - Pf[..., nd[8], :]
-        Np = Ncf[..., nd[5], :]
+        U = np.take(Pf, nd[6], axis=-2) - np.take(Pf, nd[4], axis=-2)
+        V = np.take(Pf, nd[2], axis=-2) - np.take(Pf, nd[8], axis=-2)
+        Np = np.take(Ncf, nd[5], axis=-2)
         nU, nV = _norm(U), _norm(V)
         Uh = U / np.maximum(nU, _EPS)[..., None]
         Vp = _cross(Np, Uh)
         theta = np.arctan2(np.einsum("...k,...k->...", V, Uh), np.einsum("...k,...k->...", V, Vp))
-        dA_vec = Pf[..., nd[3], :] - Pf[..., nd[7], :]
-        dB_vec = Pf[..., nd[1], :] - Pf[..., nd[9], :]
+        dA_vec = np.take(Pf, nd[3], axis=-2) - np.take(Pf, nd[7], axis=-2)
+        dB_vec = np.take(Pf, nd[1], axis=-2) - np.take(Pf, nd[9], axis=-2)
         dA, dB = _norm(dA_vec), _norm(dB_vec)
         eA, eB = dA / self._dA0, dB / self._dB0
         ok = (nU > _EPS) & (nV > _EPS) & (dA > _EPS) & (dB > _EPS)
@@ -651,8 +660,10 @@ class BucklingMesh:
         ratio = np.sqrt(np.maximum(ratio, 1.0))
         spacing = np.where(
             theta > 0,
-            _norm(_cross(dA_vec, Pf[..., nd[9], :] - Pf[..., nd[7], :])) / np.maximum(dA, _EPS),
-            _norm(_cross(dB_vec, Pf[..., nd[7], :] - Pf[..., nd[9], :])) / np.maximum(dB, _EPS),
+            _norm(_cross(dA_vec, np.take(Pf, nd[9], axis=-2) - np.take(Pf, nd[7], axis=-2)))
+            / np.maximum(dA, _EPS),
+            _norm(_cross(dB_vec, np.take(Pf, nd[7], axis=-2) - np.take(Pf, nd[9], axis=-2)))
+            / np.maximum(dB, _EPS),
         )
         m = np.interp(ratio, _RATIO_TABLE, _M_TABLE)
         h = np.where(ok, m * spacing / np.pi, 0.0)
