@@ -6,6 +6,7 @@ import pytest
 from usdgarment.body.distance_field import DistanceField
 from usdgarment.dress import Dressing, penetration
 from usdgarment.dress._tube import tube_garment
+from usdgarment.dress.pose import _inv3_rows
 
 # The torso capsule's cross-section is an ellipse of 15 x 10 cm: a tube of radius 13 cm
 # cuts through its sides (the collision steps have work to do), one of 17 cm is clear.
@@ -187,3 +188,15 @@ def test_pose_from_a_worker_thread(dressing, posed):
 
     V = pool().submit(dressing.pose, 1).result(timeout=120)
     np.testing.assert_array_equal(V, posed[1])
+
+
+def test_inv3_rows_inverts_every_matrix():
+    """Step 4's inverse skinning transforms: (9, n) rows of 3x3 matrices in, their inverses
+    as rows out, against numpy's LAPACK inverse (skinning-like matrices: rotations with
+    some blend shrink and shear)."""
+    rng = np.random.default_rng(4)
+    Q, _ = np.linalg.qr(rng.normal(size=(500, 3, 3)))
+    L = Q * rng.uniform(0.6, 1.2, size=(500, 1, 3)) + 0.1 * rng.normal(size=(500, 3, 3))
+    inv = _inv3_rows(np.ascontiguousarray(L.reshape(-1, 9).T)).T.reshape(-1, 3, 3)
+    np.testing.assert_allclose(inv, np.linalg.inv(L), rtol=1e-9, atol=1e-9)
+    np.testing.assert_allclose(L @ inv, np.broadcast_to(np.eye(3), L.shape), atol=1e-9)

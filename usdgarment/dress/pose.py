@@ -118,16 +118,18 @@ def _blend(W: sp.csr_matrix, M: NDArray) -> NDArray[np.float64]:
     return (W @ M[:, :, :3].reshape(len(M), 12)).reshape(-1, 4, 3)
 
 
-def _inv3(L: NDArray) -> NDArray[np.float64]:
-    """Inverse of a stack of 3x3 matrices by the adjugate (vectorised)."""
-    a, b, c, d, e, f, g, h, i = (L[:, r, q] for r in range(3) for q in range(3))
+def _inv3_rows(T: NDArray) -> NDArray[np.float64]:
+    """Inverses of n 3x3 matrices given as rows (9, n) (row-major entries), by the
+    adjugate; (9, n) rows again (contiguous rows: faster than strided (n,3,3) slices)."""
+    a, b, c, d, e, f, g, h, i = T[:9]
     A, B, C = e * i - f * h, f * g - d * i, d * h - e * g
     det = a * A + b * B + c * C
-    out = np.empty_like(L)
-    out[:, 0, 0], out[:, 1, 0], out[:, 2, 0] = A, B, C
-    out[:, 0, 1], out[:, 1, 1], out[:, 2, 1] = c * h - b * i, a * i - c * g, b * g - a * h
-    out[:, 0, 2], out[:, 1, 2], out[:, 2, 2] = b * f - c * e, c * d - a * f, a * e - b * d
-    return out / det[:, None, None]
+    out = np.empty((9, T.shape[1]))
+    out[0], out[3], out[6] = A, B, C
+    out[1], out[4], out[7] = c * h - b * i, a * i - c * g, b * g - a * h
+    out[2], out[5], out[8] = b * f - c * e, c * d - a * f, a * e - b * d
+    out /= det
+    return out
 
 
 class Dressing:
@@ -584,8 +586,8 @@ class Dressing:
         """Each refined vertex's blended skinning transform: linear part, translation and
         the linear part's inverse (step 4)."""
         A = _blend(self._v_W, M)
-        L = A[:, :3]
-        return L, A[:, 3], _inv3(L)
+        Linv = _inv3_rows(np.ascontiguousarray(A.reshape(-1, 12).T))
+        return A[:, :3], A[:, 3], Linv.T.reshape(-1, 3, 3)
 
     def _exact_pass(self, V, k):
         """Optional global check (``exact_pass``): every vertex inside the posed body mesh

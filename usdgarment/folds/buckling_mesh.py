@@ -547,11 +547,13 @@ class BucklingMesh:
         bd = np.einsum("...k,...k->...", dB, dD)
         dd = np.einsum("...k,...k->...", dD, dD)
         k = np.ones((*lead, pr, 1, NC))
+        bd2 = 2.0 * bd
         for _ in range(self.length_iterations):
-            seg = np.sqrt(np.maximum(bb + k * (2.0 * bd + k * dd), 0.0))
-            dseg = (bd + k * dd) / np.maximum(seg, _EPS)
+            kdd = k * dd
+            seg = np.sqrt(np.maximum(bb + k * (bd2 + kdd), 0.0))
+            dseg = (bd + kdd) / np.maximum(seg, _EPS)
             step = (target - seg.sum(axis=-2)) / np.maximum(dseg.sum(axis=-2), _EPS)
-            k = np.clip(k + step[..., None, :], 0.0, _K_MAX)
+            k = np.minimum(np.maximum(k + step[..., None, :], 0.0), _K_MAX)  # np.clip
         centres = s2 * np.arange(pr) + 0.5 * s2
         I = np.arange(NR)
         if pr == 1:
