@@ -47,6 +47,10 @@ def _forked() -> None:
 
 os.register_at_fork(after_in_child=_forked)
 
+# The edge a closest-point feature code names, as the corner it starts from (-1: no edge).
+_EDGE_SLOT = np.full(7, -1, np.int64)
+_EDGE_SLOT[[_EDGE_AB, _EDGE_BC, _EDGE_CA]] = [0, 1, 2]
+
 # A point is a conflict (self-intersection seen) when one one-ring puts it more than this
 # inside and another more than this outside; on the surface itself both are ~0 (noise).
 _CONFLICT_CM = 0.05
@@ -148,14 +152,12 @@ class _PosedSurface:
         """Angle-weighted pseudonormal of the closest ``feature`` (distance_field codes)
         of faces ``f``."""
         N = self.normals
-        out = N[f].copy()
+        out = np.take(N, f, axis=0)
         # Edge: the two faces' normals.
         e = np.flatnonzero(feature >= _EDGE_AB)
         if len(e):
-            slot = np.select(
-                [feature[e] == _EDGE_AB, feature[e] == _EDGE_BC, feature[e] == _EDGE_CA], [0, 1, 2]
-            )
-            out[e] += N[self.across[f[e], slot]]
+            slot = _EDGE_SLOT[feature[e]]
+            out[e] += np.take(N, self.across[f[e], slot], axis=0)
         # Vertex: all faces of its ring, weighted by their angle at it.
         v = np.flatnonzero((feature >= _VERT_A) & (feature <= _VERT_C))
         if len(v):
@@ -164,14 +166,14 @@ class _PosedSurface:
             first = np.concatenate([np.ones((len(v), 1), bool), rf[:, 1:] != rf[:, :1]], 1)
             B, Ff = self.points, self.faces[rf]
             at = np.argmax(Ff == vid[:, None, None], axis=2)
-            p0 = B[vid][:, None]
-            p1 = B[np.take_along_axis(Ff, ((at + 1) % 3)[..., None], 2)[..., 0]]
-            p2 = B[np.take_along_axis(Ff, ((at + 2) % 3)[..., None], 2)[..., 0]]
+            p0 = np.take(B, vid, axis=0)[:, None]
+            p1 = np.take(B, np.take_along_axis(Ff, ((at + 1) % 3)[..., None], 2)[..., 0], axis=0)
+            p2 = np.take(B, np.take_along_axis(Ff, ((at + 2) % 3)[..., None], 2)[..., 0], axis=0)
             e1, e2 = p1 - p0, p2 - p0
             ang = np.arctan2(
                 np.linalg.norm(np.cross(e1, e2), axis=2), np.einsum("...k,...k->...", e1, e2)
             )
-            out[v] = np.einsum("kd,kdc->kc", ang * first, N[rf])
+            out[v] = np.einsum("kd,kdc->kc", ang * first, np.take(N, rf, axis=0))
         return out
 
     def signed_distance(

@@ -562,13 +562,14 @@ class Dressing:
             # smoothed, then the exact push-out for what is still short of the clearance.
             D = np.zeros_like(q)
             step = self.clearance - d[hit] + 0.01 * self.field.voxel
-            D[hit] = step[:, None] * self._v_grad[hit]
+            D[hit] = step[:, None] * np.take(self._v_grad, hit, axis=0)
             if self.smooth_push:
                 D = self._smooth_displacement(D)
             moved = np.flatnonzero(np.einsum("ij,ij->i", D, D) > 0)
-            q2 = self.field.push_out(q[moved] + D[moved], self.clearance)
+            q_moved = np.take(q, moved, axis=0)
+            q2 = self.field.push_out(q_moved + np.take(D, moved, axis=0), self.clearance)
             V = V.copy()
-            V[moved] += np.einsum("nj,nji->ni", q2 - q[moved], L[moved])
+            V[moved] += np.einsum("nj,nji->ni", q2 - q_moved, np.take(L, moved, axis=0))
         else:
             moved = hit
         overlaps = True
@@ -576,7 +577,9 @@ class Dressing:
             jobs["geometry"].result()
             dist, j = jobs["screen"].result()
             if len(moved):
-                dist[moved], j[moved] = self._surface.nearest(V[moved], 1, self._posed_reach)
+                dist[moved], j[moved] = self._surface.nearest(
+                    np.take(V, moved, axis=0), 1, self._posed_reach
+                )
             V, overlaps = self._posed_pass(V, k, dist, j)
         if self.exact_pass == "always" or (self.exact_pass == "auto" and overlaps):
             V = self._exact_pass(V, k)
@@ -634,7 +637,8 @@ class Dressing:
             r0, r1 = max(rows[0] - 4, 0), min(rows[-1] + 5, G.shape[0])
             c0, c1 = max(cols[0] - 4, 0), min(cols[-1] + 5, G.shape[1])
             g, mg = G[r0:r1, c0:c1], mag[r0:r1, c0:c1]
-            env = ndimage.uniform_filter(ndimage.grey_dilation(mg, size=3), 5, mode="nearest")
+            # grey dilation by a 3 x 3 square = the 3 x 3 maximum filter (separable: faster)
+            env = ndimage.uniform_filter(ndimage.maximum_filter(mg, size=3), 5, mode="nearest")
             dirs = ndimage.uniform_filter(g, (5, 5, 1), mode="nearest")
             n = np.sqrt(np.einsum("ijk,ijk->ij", dirs, dirs))
             ok = n > 1e-12
