@@ -8,7 +8,7 @@ is evaluated.
 Figures: ``inputs_s`` (the stages before dressing, not ours), ``setup_s`` (Dressing:
 control mesh, lift, buckling meshes, weight transfers),
 ``panels``, ``control_points``, ``fold_vertices``, ``fold_faces``; ``pose_ms_median`` and
-``pose_ms_max`` (best of three sweeps over the poses, each call building its pose's
+``pose_ms_max`` (best of five sweeps over the poses, each call building its pose's
 k-d tree and geometry of the posed body), ``bake_ms_per_frame_median`` (the same with the
 frame's crate layer written, what ``usdgarment bake`` spends per frame); per pose
 ``<pose>_inside`` (fold vertices more than 3 mm inside the posed body) and
@@ -57,11 +57,12 @@ def bench_dress():
         fold_vertices=dr.n_vertices,
         fold_faces=len(dr.faces),
     )
-    # Best of three sweeps over all poses, so every call builds its pose's posed-body
-    # structures (Dressing keeps only the last pose's) as a bake of a shot does.
+    # Best of five sweeps over all poses, so every call builds its pose's posed-body
+    # structures (Dressing keeps only the last pose's) as a bake of a shot does; the best
+    # of five, as the machine's load (shared, 2 cores) changes by 20-30 % within seconds.
     times = np.full(dr.n_poses, np.inf)
     posed = [None] * dr.n_poses
-    for _ in range(3):
+    for _ in range(5):
         for k in range(dr.n_poses):
             t = time.perf_counter()
             posed[k] = dr.pose(k)
@@ -71,7 +72,7 @@ def bench_dress():
     # What `usdgarment bake` spends per frame: the pose and its crate layer.
     with tempfile.TemporaryDirectory() as tmp:
         frame = np.full(dr.n_poses, np.inf)
-        for _ in range(3):
+        for _ in range(5):
             for k in range(dr.n_poses):
                 t = time.perf_counter()
                 write_folds(Path(tmp) / f"f{k}.usdc", body.times[k : k + 1], dr.pose(k)[None])
