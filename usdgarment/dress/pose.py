@@ -41,7 +41,7 @@ pose (Sec. 6.2):
    approximation, which :func:`penetration` measures independently on the posed body.
 5. *Posed pass* (``posed_pass``), against the posed body mesh itself (UsdSkel's points),
    for what the inverse skinning of step 4 misses in creases: a k-d tree of the posed
-   body vertices (built per pose, 1.5 ms) screens the refined vertices (those less than
+   body vertices (built per pose, 0.7 ms) screens the refined vertices (those less than
    3 mm above the tangent plane of their nearest body vertex; the largest value for a
    vertex really inside was 1.1 mm over the examples); each of those gets its exact
    local signed distance (closest point on the one-rings of its two nearest body
@@ -64,12 +64,13 @@ pose (Sec. 6.2):
 Set-up cost: skin-weight transfer for control points and refined vertices (exact closest
 triangles, each part's garment from its own body triangles: ``BodyPart.skin_faces``).
 Per-pose cost (``benchmarks/bench_dress.py``; the shirt, 11,742 fold vertices, 2 cores):
-20-22 ms median: the buckling-mesh evaluation (4.5 ms alone, panels of one grid shape
-stacked), a few matrix blends, one trilinear field lookup per refined vertex, the posed
-body's k-d tree and normals (on a worker thread, beside the evaluation), step 5's
-nearest-vertex query (split over the threads) and its local distances for the vertices
-near the body; a pose where the body intersects itself near the garment adds step 6's
-winding numbers (about 70 ms).
+16-17 ms median. On the caller's thread: the buckling-mesh evaluation (3.8 ms alone,
+panels of one grid shape stacked), step 4 (one trilinear field lookup per refined
+vertex, the push-out of the few near the body), step 5's local distances for the
+vertices near the body. On a worker thread: the refined vertices' blended transforms and
+the posed body's k-d tree and normals beside the evaluation, then step 5's
+nearest-vertex query (pykdtree, without the GIL) beside step 4. A pose where the body
+intersects itself near the garment adds step 6's winding numbers (about 70 ms).
 """
 
 from __future__ import annotations
@@ -524,10 +525,10 @@ class Dressing:
         """Folds mesh points for pose index k (time ``body.times[k]``), Sec. 6.2 steps 1-6.
 
         The posed body's k-d tree and geometry and the refined vertices' blended skinning
-        transforms are computed on a worker thread while steps 1-4 run (scipy's k-d tree
-        and numpy's large array operations do not hold the GIL); step 5's nearest-vertex
-        query is split over the threads. The result does not depend on the timing. Not
-        thread-safe: one Dressing poses one frame at a time.
+        transforms are computed on a worker thread while steps 1-3 run, step 5's
+        nearest-vertex query there while step 4 runs (the k-d tree and numpy's large
+        array operations do not hold the GIL). The result does not depend on the timing.
+        Not thread-safe: one Dressing poses one frame at a time.
 
         Returns
         -------
