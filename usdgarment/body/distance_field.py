@@ -74,26 +74,29 @@ def _triangle_constants(V: NDArray[np.float64], F: NDArray[np.int64]) -> NDArray
 
 
 def _closest_on_triangles(
-    P: NDArray[np.float64], tri: NDArray[np.int64], K: NDArray[np.float64]
-) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.int8], NDArray[np.float64]]:
+    P: NDArray[np.float64], tri: NDArray[np.int64], K: NDArray[np.float64], points: bool = False
+) -> tuple[NDArray, ...]:
     """:func:`_closest_pairs`, split over the cores for large inputs (element-wise, so the
     result is the same bit for bit; numpy releases the GIL in these array operations)."""
-    out = split_rows(lambda a, b: _closest_pairs(P[a:b], tri[a:b], K), len(tri), _PARALLEL_PAIRS)
+    out = split_rows(
+        lambda a, b: _closest_pairs(P[a:b], tri[a:b], K, points), len(tri), _PARALLEL_PAIRS
+    )
     if len(out) == 1:
         return out[0]
     return tuple(np.concatenate(x) for x in zip(*out, strict=True))
 
 
 def _closest_pairs(
-    P: NDArray[np.float64], tri: NDArray[np.int64], K: NDArray[np.float64]
-) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.int8], NDArray[np.float64]]:
+    P: NDArray[np.float64], tri: NDArray[np.int64], K: NDArray[np.float64], points: bool = False
+) -> tuple[NDArray, ...]:
     """Closest point of triangle ``tri[i]`` to ``P[i]`` as ``A + v (B - A) + w (C - A)``.
 
     The Voronoi-region walk of Ericson, *Real-Time Collision Detection* (2005), Sec. 5.1.5,
     vectorised; all six dot products follow from two per pair and the per-triangle
     constants ``K`` of :func:`_triangle_constants`. Returns ``(v, w, feature, dist2)`` with
     the region of the closest point (``_FACE``, a vertex or an edge code) and the squared
-    distance. A degenerate (zero-area) triangle falls back to its nearest vertex.
+    distance, and with ``points`` the closest points (n,3) too. A degenerate (zero-area)
+    triangle falls back to its nearest vertex.
     """
     k = np.take(K, tri, axis=0)  # a row gather, several times as fast as K[tri]
     ap = P - k[:, 0:3]
@@ -143,6 +146,9 @@ def _closest_pairs(
         + 2.0 * v * w * bc
         + w * w * cc
     )
+    if points:
+        Q = k[:, 0:3] + v[:, None] * ab + w[:, None] * ac
+        return v, w, feature, np.maximum(dist2, 0.0), Q
     return v, w, feature, np.maximum(dist2, 0.0)
 
 
@@ -156,9 +162,7 @@ def _closest_points(
     """Closest point of triangle ``tri[i]`` to ``P[i]``: ``(Q, dist, bary, feature)``."""
     if K is None:
         K = _triangle_constants(V, F)
-    v, w, feature, _ = _closest_on_triangles(P, tri, K)
-    k = K[tri]
-    Q = k[:, 0:3] + v[:, None] * k[:, 3:6] + w[:, None] * k[:, 6:9]
+    v, w, feature, _, Q = _closest_on_triangles(P, tri, K, points=True)
     bary = np.stack([1.0 - v - w, v, w], axis=1)
     D = P - Q
     # |D| summed in np.linalg.norm's order (the same numbers), without its reduction.
@@ -771,12 +775,12 @@ def _rasterise_band(
         tri = np.repeat(np.arange(a, b), c)
         first = np.repeat(np.cumsum(c) - c, c)
         local = np.arange(tri.size) - first
-        d = dims[tri]
+        d = np.take(dims, tri, axis=0)
         iz = local % d[:, 2]
         rest = local // d[:, 2]
         iy = rest % d[:, 1]
         ix = rest // d[:, 1]
-        ijk = lo[tri] + np.stack([ix, iy, iz], axis=1)
+        ijk = np.take(lo, tri, axis=0) + np.stack([ix, iy, iz], axis=1)
         X = origin + voxel * ijk
         dist = np.sqrt(_closest_on_triangles(X, tri, K)[3])
         lin = _flat_index(ijk, strides)
@@ -847,7 +851,7 @@ def _distance_and_side(
         b = min(a + _CHUNK_PAIRS, n_samples)
         X, t = X_all[a:b], tri[a:b]
         Q, dist[a:b], _, feature = _closest_points(V, F, X, t)
-        normal = face_n[t]
+        normal = np.take(face_n, t, axis=0)
         is_edge = feature >= _EDGE_AB
         normal[is_edge] = edge_n[t[is_edge], feature[is_edge] - _EDGE_AB]
         is_vert = (feature >= _VERT_A) & (feature <= _VERT_C)
