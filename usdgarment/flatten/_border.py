@@ -77,7 +77,7 @@ def keep_border_lengths(
     dP = np.concatenate([P[:, (k + 1) % 3] - P[:, (k + 2) % 3] for k in range(3)])
     key = np.minimum(hi, hj) * n + np.maximum(hi, hj)
     _, inv, count = np.unique(key, return_inverse=True, return_counts=True)
-    border = count[inv] == 1
+    border = np.flatnonzero(count[inv] == 1)
     bi, bj = hi[border], hj[border]
     blen = np.linalg.norm(V[bi] - V[bj], axis=1)
     wb = float(border_weight) * float(np.median(hw))
@@ -98,7 +98,8 @@ def keep_border_lengths(
     it = 0
     while it < max_iterations:
         it += 1
-        dU = U[hi] - U[hj]
+        # np.take: row gathers several times as fast as U[hi] (the same values).
+        dU = np.take(U, hi, axis=0) - np.take(U, hj, axis=0)
         # S = sum over a triangle's half-edges of w dU dPᵀ; only the rotation part is used.
         ux, uy = dU[:, 0], dU[:, 1]
         s00 = (ux * wx).reshape(3, m).sum(0)
@@ -110,7 +111,7 @@ def keep_border_lengths(
         c, s = np.tile(np.cos(th), 3), np.tile(np.sin(th), 3)
         rx = c * wx - s * wy
         ry = s * wx + c * wy
-        d = dU[border]
+        d = np.take(dU, border, axis=0)
         d = d / np.maximum(np.linalg.norm(d, axis=1), 1e-300)[:, None] * (wb * blen)[:, None]
         rx = np.concatenate([rx, d[:, 0]])
         ry = np.concatenate([ry, d[:, 1]])
