@@ -572,7 +572,7 @@ class Dressing:
             V = V.copy()
             V[moved] += np.einsum("nj,nji->ni", q2 - q_moved, np.take(L, moved, axis=0))
         else:
-            moved = hit
+            moved = hit  # none
         overlaps = True
         if self.posed_pass:
             jobs["geometry"].result()
