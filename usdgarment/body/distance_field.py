@@ -57,6 +57,13 @@ def _flat_index(ijk: NDArray[np.int64], strides: NDArray[np.int64]) -> NDArray[n
     return ijk[:, 0] * int(strides[0]) + ijk[:, 1] * int(strides[1]) + ijk[:, 2] * int(strides[2])
 
 
+def _in_box(P: NDArray[np.float64], lo: NDArray[np.float64], hi: NDArray[np.float64]) -> bool:
+    """Whether every point of P (k,3) lies in the box [lo, hi]. Reduced along the rows of
+    P's transpose: numpy's min over axis 0 of a (k,3) array is 15 times slower."""
+    T = np.ascontiguousarray(P.T)
+    return bool(np.all(T.min(axis=1) >= lo) and np.all(T.max(axis=1) <= hi))
+
+
 def _triangle_constants(V: NDArray[np.float64], F: NDArray[np.int64]) -> NDArray[np.float64]:
     """(m,12) per triangle: A, B - A, C - A and the dot products ab.ab, ab.ac, ac.ac."""
     A = np.take(V, F[:, 0], axis=0)
@@ -657,7 +664,7 @@ class DistanceField:
         z1 = (v[1] * ux + v[5] * tx) * uy + (v[3] * ux + v[7] * tx) * ty
         d = z0 * (1.0 - tz) + z1 * tz
         lo, hi = self._lo, self._hi
-        if np.all(P.min(axis=0) >= lo) and np.all(P.max(axis=0) <= hi):
+        if _in_box(P, lo, hi):
             return d  # all in the box (the usual case): no per-point test
         out = np.flatnonzero(np.any((P < lo) | (P > hi), axis=1))
         if out.size == 0:
@@ -684,7 +691,7 @@ class DistanceField:
         h = self._voxel
         lo, hi = self._lo, self._hi
         g = np.zeros_like(P)
-        if np.all(P.min(axis=0) >= lo) and np.all(P.max(axis=0) <= hi):
+        if _in_box(P, lo, hi):
             inside = np.ones(len(P), bool)  # all in the box (the usual case)
             X = P
         else:
