@@ -45,7 +45,8 @@ def _forked() -> None:
     _FORKED = True
 
 
-os.register_at_fork(after_in_child=_forked)
+if hasattr(os, "register_at_fork"):  # not on Windows, which has no fork
+    os.register_at_fork(after_in_child=_forked)
 
 # The edge a closest-point feature code names, as the corner it starts from (-1: no edge).
 _EDGE_SLOT = np.full(7, -1, np.int64)
