@@ -161,3 +161,20 @@ def test_a_forked_process_can_query(sphere):
     for got in (before, after):
         np.testing.assert_array_equal(got[1], ref[1])
         np.testing.assert_allclose(got[0], ref[0], rtol=0, atol=1e-12)
+
+
+def test_a_posed_surface_pickles(sphere):
+    """A posed surface (a Dressing holds one) pickles, k-d tree and all: the tree is made
+    again from its points on first use, the same neighbours."""
+    import pickle
+
+    V, F = sphere
+    S = _PosedSurface(F, len(V))
+    with pytest.raises(ValueError, match="no posed points"):
+        S.nearest(V[:2])
+    S.set_points(V)
+    P = np.random.default_rng(8).uniform(-12.0, 12.0, size=(300, 3))
+    ref = S.nearest(P, 2)
+    got = pickle.loads(pickle.dumps(S)).nearest(P, 2)
+    np.testing.assert_array_equal(got[1], ref[1])
+    np.testing.assert_array_equal(got[0], ref[0])

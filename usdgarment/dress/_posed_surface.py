@@ -97,6 +97,11 @@ class _PosedSurface:
         self.points = None
         self.conflicts = 0
         self.tree = None
+        self._tree_points = None
+
+    def __getstate__(self) -> dict:
+        # A pykdtree tree does not pickle: it is made again from its points on first use.
+        return {**self.__dict__, "tree": None}
         self.normals = None
 
     def set_points(self, points: NDArray[np.float64]) -> None:
@@ -135,10 +140,12 @@ class _PosedSurface:
         """(n,k) distances (cm) to and indices of the k nearest posed vertices within
         ``reach`` (inf and ``n_points`` beyond it)."""
         P = np.ascontiguousarray(np.asarray(P, dtype=np.float64).reshape(-1, 3))
+        # None after unpickling; a pykdtree tree built before a fork would hang here.
+        if self.tree is None or (_FORKED and isinstance(self.tree, KDTree)):
+            if self._tree_points is None:
+                raise ValueError("nearest: no posed points yet (set_tree or set_points first)")
+            self.set_tree(self._tree_points)
         if isinstance(self.tree, KDTree):
-            if _FORKED:  # a tree built before a fork: its query would hang here
-                self.set_tree(self._tree_points)
-                return self.nearest(P, k, reach)
             bound = float(reach) if np.isfinite(reach) else None
             dist, j = self.tree.query(P, k=k, distance_upper_bound=bound)
         else:
