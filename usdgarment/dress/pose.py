@@ -64,7 +64,7 @@ pose (Sec. 6.2):
 Set-up cost: skin-weight transfer for control points and refined vertices (exact closest
 triangles, each part's garment from its own body triangles: ``BodyPart.skin_faces``).
 Per-pose cost (``benchmarks/bench_dress.py``; the shirt, 11,742 fold vertices, 2 cores):
-15.7-17 ms median. On the caller's thread: the buckling-mesh evaluation (3.8 ms alone,
+15-17 ms median. On the caller's thread: the buckling-mesh evaluation (3.8 ms alone,
 panels of one grid shape stacked), step 4 (one trilinear field lookup per refined
 vertex, the push-out of the few near the body), step 5's local distances for the
 vertices near the body. On a worker thread: the refined vertices' blended transforms and
