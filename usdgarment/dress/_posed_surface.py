@@ -98,11 +98,11 @@ class _PosedSurface:
         self.conflicts = 0
         self.tree = None
         self._tree_points = None
+        self.normals = None
 
     def __getstate__(self) -> dict:
         # A pykdtree tree does not pickle: it is made again from its points on first use.
         return {**self.__dict__, "tree": None}
-        self.normals = None
 
     def set_points(self, points: NDArray[np.float64]) -> None:
         """Pose the mesh: :meth:`set_geometry` and :meth:`set_tree`."""
