@@ -426,8 +426,7 @@ class DistanceField:
         self._strides = np.array([grid.shape[1] * grid.shape[2], grid.shape[2], 1])
         self._cells = np.array(grid.shape) - 1  # cells per axis (int64)
         self._last = self._cells.astype(np.float64)  # the highest sample index, as a float
-        self._lo = origin
-        self._hi = origin + self._voxel * self._last
+        self._hi = origin + self._voxel * self._last  # the last sample (origin: the first)
         self._V = None if vertices is None else np.asarray(vertices, dtype=np.float64)
         self._F = None if faces is None else np.asarray(faces, dtype=np.int64)
         self._search: _TriangleSearch | None = None
@@ -520,7 +519,7 @@ class DistanceField:
     @property
     def bounds(self) -> NDArray[np.float64]:
         """(2,3) float64, the first and the last sample positions in cm."""
-        return np.stack([self._lo, self._hi])
+        return np.stack([self._origin, self._hi])
 
     # ------------------------------------------------------------------ queries
     def sample(self, P: ArrayLike) -> NDArray[np.float64]:
@@ -663,7 +662,7 @@ class DistanceField:
         z0 = (v[0] * ux + v[4] * tx) * uy + (v[2] * ux + v[6] * tx) * ty
         z1 = (v[1] * ux + v[5] * tx) * uy + (v[3] * ux + v[7] * tx) * ty
         d = z0 * (1.0 - tz) + z1 * tz
-        lo, hi = self._lo, self._hi
+        lo, hi = self._origin, self._hi
         if _in_box(P, lo, hi):
             return d  # all in the box (the usual case): no per-point test
         out = np.flatnonzero(np.any((P < lo) | (P > hi), axis=1))
@@ -689,7 +688,7 @@ class DistanceField:
                 ]
             )
         h = self._voxel
-        lo, hi = self._lo, self._hi
+        lo, hi = self._origin, self._hi
         g = np.zeros_like(P)
         if _in_box(P, lo, hi):
             inside = np.ones(len(P), bool)  # all in the box (the usual case)
