@@ -48,6 +48,15 @@ def _new_layer_stage(path: Path) -> Usd.Stage:
     return stage
 
 
+def _new_layer(suffix: str) -> Sdf.Layer:
+    """An anonymous layer of format ``suffix`` (``".usda"``, ``".usdc"``) in cm, Y up, for the
+    writers that author with the Sdf API."""
+    layer = Sdf.Layer.CreateAnonymous(suffix)
+    layer.pseudoRoot.SetInfo("metersPerUnit", 0.01)
+    layer.pseudoRoot.SetInfo("upAxis", UsdGeom.Tokens.y)
+    return layer
+
+
 def _export(stage: Usd.Stage, path: Path) -> None:
     stage.GetRootLayer().Export(str(path))
 
@@ -176,9 +185,7 @@ def write_folds(
     layer in 1.4 ms instead of 1.8 through a stage); the layer is the one a stage's
     ``over`` prims and UsdGeomMesh attributes give.
     """
-    layer = Sdf.Layer.CreateAnonymous(path.suffix or ".usda")
-    layer.pseudoRoot.SetInfo("metersPerUnit", 0.01)
-    layer.pseudoRoot.SetInfo("upAxis", UsdGeom.Tokens.y)
+    layer = _new_layer(path.suffix or ".usda")
     if custom:
         layer.customLayerData = {"usdgarment": dict(custom)}
     Sdf.CreatePrimInLayer(layer, Sdf.Path("/Garment"))
@@ -214,7 +221,7 @@ def write_scene(
 
     Authored with the Sdf API, so nothing is composed (or looked up) while writing.
     """
-    layer = Sdf.Layer.CreateAnonymous(".usda")
+    layer = _new_layer(".usda")
     layer.subLayerPaths.append("./folds.usda")
     layer.subLayerPaths.append("./garment.usda")
     name = Sdf.Path(body_prim).name
@@ -226,8 +233,6 @@ def write_scene(
     layer.timeCodesPerSecond = float(time_codes_per_second)
     layer.framesPerSecond = float(time_codes_per_second)
     layer.defaultPrim = "Garment"
-    layer.pseudoRoot.SetInfo("metersPerUnit", 0.01)
-    layer.pseudoRoot.SetInfo("upAxis", "Y")
     layer.Export(str(path))
 
 
