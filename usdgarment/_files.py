@@ -9,6 +9,9 @@ an ordinary ``mkdir`` or ``open`` would have given instead: 0777 or 0666 less th
 from __future__ import annotations
 
 import os
+import tempfile
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 
@@ -30,3 +33,19 @@ def make_shareable(path: str | Path) -> None:
     path = Path(path)
     base = 0o777 if path.is_dir() else 0o666
     os.chmod(path, base & ~_umask())
+
+
+@contextmanager
+def replacing(path: Path, prefix: str, suffix: str) -> Iterator[Path]:
+    """A temporary file beside ``path`` to write to; when the block ends it gets the
+    ordinary mode (:func:`make_shareable`) and atomically replaces ``path``, and on any
+    error it is removed, so readers never see a partial file."""
+    fd, tmp = tempfile.mkstemp(prefix=prefix, suffix=suffix, dir=path.parent)
+    os.close(fd)
+    try:
+        yield Path(tmp)
+        make_shareable(tmp)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise

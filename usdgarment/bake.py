@@ -11,14 +11,12 @@ that reads them through template clips; composed over ``garment.usda`` it gives 
 points as the single-pass ``folds.usda`` of ``process``.
 """
 
-import os
-import tempfile
 from collections.abc import Mapping
 from pathlib import Path
 
 import numpy as np
 
-from usdgarment._files import make_shareable
+from usdgarment._files import replacing
 from usdgarment.errors import InputError
 from usdgarment.progress import Progress
 
@@ -94,15 +92,8 @@ def bake(
         for k in chosen:
             t = float(times[k])
             path = outdir / FRAME_FILE.format(int(round(t)))
-            fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=path.suffix, dir=outdir)
-            os.close(fd)
-            try:
-                write_folds(Path(tmp), np.array([t]), dressing.pose(int(k))[None], custom=settings)
-                make_shareable(tmp)
-                os.replace(tmp, path)
-            except BaseException:
-                Path(tmp).unlink(missing_ok=True)
-                raise
+            with replacing(path, f".{path.stem}.", path.suffix) as tmp:
+                write_folds(tmp, np.array([t]), dressing.pose(int(k))[None], custom=settings)
             written.append(path)
     progress.say(f"baked {len(written)} frames into {outdir}")
     return written

@@ -13,14 +13,12 @@ from __future__ import annotations
 
 import hashlib
 import logging
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
 from numpy.typing import ArrayLike
 
-from usdgarment._files import make_shareable
+from usdgarment._files import replacing
 from usdgarment.body import distance_field as _field_module
 from usdgarment.body.distance_field import DistanceField
 
@@ -59,18 +57,10 @@ def cached_distance_field(
         except (OSError, ValueError, KeyError) as error:
             log.warning("distance field cache %s unreadable (%s); recomputing", path, error)
     field = DistanceField.from_mesh(V, F, voxel=voxel)
-    tmp = None
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=".distance-field-", suffix=".tmp", dir=path.parent)
-        with os.fdopen(fd, "wb") as f:
+        with replacing(path, ".distance-field-", ".tmp") as tmp, open(tmp, "wb") as f:
             np.savez(f, grid=field.grid, origin=field.origin, voxel=field.voxel)
-        make_shareable(tmp)
-        os.replace(tmp, path)
-        tmp = None
     except OSError as error:
         log.warning("distance field cache %s not written: %s", path, error)
-    finally:
-        if tmp is not None:
-            Path(tmp).unlink(missing_ok=True)
     return field
