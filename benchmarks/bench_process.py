@@ -1,5 +1,5 @@
-"""The whole ``usdgarment process`` per bundled example, stage by stage (DESIGN.md data
-flow): the report's timings plus the total wall time, without the distance-field cache
+"""The whole ``usdgarment process`` per bundled example, stage by stage (the data
+flow of README): the report's timings plus the total wall time, without the distance-field cache
 (``<name>.total_s``, every stage computed) and with it warm (``<name>.total_warm_s``, the
 mannequin's field read from ``USDGARMENT_CACHE``, as every garment after the first on one
 mannequin)."""

@@ -14,9 +14,9 @@ from pathlib import Path
 
 import pytest
 
-import usdgarment  # noqa: F401  (registers the schema before any stage opens)
+import usdgarment.usd  # noqa: F401  (registers the schema before any stage opens)
 from usdgarment.body.body import Body
-from usdgarment.body.test_body import CapsuleBody, capsule_body
+from usdgarment.body.capsule import CapsuleBody, capsule_body
 from usdgarment.usd.read_body import read_body
 from usdgarment.usd.write_body import write_body_stage
 

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from usdgarment.body import DistanceField
-from usdgarment.body.test_body import capsule_body
+from usdgarment.body.capsule import capsule_body
 from usdgarment.errors import InputError
 from usdgarment.sketch import Sketch, Stroke, disk_report, sketch_garment
 

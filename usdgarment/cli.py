@@ -108,7 +108,7 @@ def _folds_options(args: argparse.Namespace) -> dict:
 
 def _run(args: argparse.Namespace) -> int:
     if args.command == "process":
-        from usdgarment.pipeline import process
+        from usdgarment.api import process
 
         process(
             args.input,

@@ -1,4 +1,4 @@
-"""Everything ``usdgarment process`` writes into OUTDIR (the contract in DESIGN.md).
+"""Everything ``usdgarment process`` writes into OUTDIR (listed in README).
 
 ``garment.usda`` (surface with pattern UVs and panel subsets, pattern outlines, folds
 mesh, checker material), ``folds.usda`` (folds points per pose), ``scene.usda``
@@ -141,10 +141,16 @@ def write_outputs(
             custom=settings_of(result, fabric, folds),
         )
         write_folds(outdir / "folds.usda", folds_times, folds_points)
-        body_layer = os.path.relpath(result.body.file, outdir.parent / _final_name(outdir))
-        from usdgarment.usd import open_stage
+        if result.body.file:
+            body_layer = os.path.relpath(result.body.file, outdir.parent / _final_name(outdir))
+            from usdgarment.usd import open_stage
 
-        skel_root = skel_root_of(open_stage(result.body.file), result.body.prim)
+            skel_root = skel_root_of(open_stage(result.body.file), result.body.prim)
+        else:  # a body made of arrays: its posed points as a mesh layer of its own
+            from usdgarment.usd.write_body import write_posed_body
+
+            body_layer, skel_root = "./body.usda", "/Body"
+            write_posed_body(outdir / "body.usda", result.body, prim=skel_root)
         write_scene(
             outdir / "scene.usda",
             body_layer,

@@ -1,4 +1,4 @@
-"""``usdgarment process``: the whole data flow of DESIGN.md, from an input stage to OUTDIR.
+"""``usdgarment process``: the whole data flow, from an input stage to OUTDIR.
 
 read -> distance field (Sec. 3) -> sketch (Sec. 3) -> flatten the rough panels (the
 "before" columns of Table 1) -> developable approximation (Sec. 4.1-4.3) -> flatten
@@ -29,6 +29,7 @@ from usdgarment.flatten import abf
 from usdgarment.folds import fabric as fabric_of
 from usdgarment.metrics import l2_shear, l2_stretch
 from usdgarment.progress import Progress
+from usdgarment.scene import Scene
 from usdgarment.sketch import GarmentMesh, Sketch, sketch_garment
 
 log = logging.getLogger(__name__)
@@ -70,7 +71,7 @@ class Result:
     timings: dict[str, float] = field(default_factory=dict)
 
 
-def _flatten(garment: GarmentMesh, grains: list[NDArray]) -> list[PanelResult]:
+def flatten_panels(garment: GarmentMesh, grains: list[NDArray]) -> list[PanelResult]:
     out = []
     for p, name in enumerate(garment.panel_names):
         panel = garment.split_panel(p)
@@ -124,13 +125,43 @@ def run(
     progress: Progress | None = None,
     voxel: float = 1.0,
 ) -> Result:
-    """Compute the developable garment and its patterns for one sketch (nothing written)."""
+    """Read ``input_path`` (default: the bundled skirt) and :func:`compute` its garment."""
     from usdgarment.usd import read_scene
 
     progress = progress or Progress(quiet=True)
     input_path = Path(input_path) if input_path is not None else default_input()
     with progress.stage("read", str(input_path)):
         scene = read_scene(input_path)
+    return compute(
+        scene,
+        iterations=iterations,
+        sketch=sketch,
+        fabric=fabric,
+        progress=progress,
+        voxel=voxel,
+        input_path=input_path,
+    )
+
+
+def compute(
+    scene: Scene,
+    *,
+    iterations: int | None = None,
+    sketch: str | None = None,
+    fabric: str | None = None,
+    progress: Progress | None = None,
+    voxel: float = 1.0,
+    input_path: Path | None = None,
+) -> Result:
+    """The developable garment and its patterns for one sketch of ``scene`` (nothing
+    written): distance field (Sec. 3), sketch (Sec. 3), the rough panels flattened (Table
+    1's "before"), developable approximation (Sec. 4.1-4.3), flattening (Sec. 4.4).
+
+    ``scene`` may come from a stage (:func:`usdgarment.usd.read_scene`) or be made of
+    arrays (:class:`usdgarment.scene.Scene`); ``sketch`` names the GarmentSketch (its name
+    or prim path; default the first); ``iterations`` and ``fabric`` override the sketch's.
+    """
+    progress = progress or Progress(quiet=True)
     body = scene.body
     sk = _choose_sketch(scene.sketches, sketch, scene.file)
     n_iter = sk.iterations if iterations is None else iterations
@@ -156,7 +187,7 @@ def run(
     grains = [part_of[p].axis for p in range(len(rough.panel_names))]
     part_names = [part_of[p].name for p in range(len(rough.panel_names))]
     with progress.stage("flatten rough"):
-        before = _flatten(rough, grains)
+        before = flatten_panels(rough, grains)
     with progress.stage("develop", f"{n_iter} iterations"):
         V2, history = approximate_with_history(
             rough.V,
@@ -170,9 +201,9 @@ def run(
         )
     garment = rough.with_points(V2)
     with progress.stage("flatten"):
-        after = _flatten(garment, grains)
+        after = flatten_panels(garment, grains)
     return Result(
-        input_path,
+        Path(input_path) if input_path is not None else Path(scene.file or "<memory>"),
         body,
         sk,
         df,
@@ -208,22 +239,45 @@ def process(
     quiet: bool = False,
     folds: Mapping[str, object] | None = None,
 ) -> dict:
-    """Run the whole job and write OUTDIR (see DESIGN.md); return the report.
+    """Run the whole job and write OUTDIR (see README); return the report.
 
     ``folds``: options of the posed folds (``usdgarment.output.FOLDS_OPTIONS``), checked
     before any work.
     """
-    from usdgarment.output import check_folds, write_outputs
+    from usdgarment.output import check_folds
 
     folds = dict(folds or {})
     check_folds(folds)
     progress = Progress(quiet=quiet)
-    outdir = Path(outdir)
-    if outdir.exists() and not outdir.is_dir():
-        raise InputError(f"output {outdir} exists and is not a folder")
+    _check_outdir(Path(outdir))
     result = run(
         input_path, iterations=iterations, sketch=sketch, fabric=fabric, progress=progress
     )
+    return write_result(result, outdir, fabric=fabric, folds=folds, progress=progress)
+
+
+def _check_outdir(outdir: Path) -> None:
+    if outdir.exists() and not outdir.is_dir():
+        raise InputError(f"output {outdir} exists and is not a folder")
+
+
+def write_result(
+    result: Result,
+    outdir: Path,
+    *,
+    fabric: str | None = None,
+    folds: Mapping[str, object] | None = None,
+    progress: Progress | None = None,
+) -> dict:
+    """Write every output of ``result`` into ``outdir`` through a temporary folder beside
+    it, moved into place at the end (never a partial OUTDIR); return the report."""
+    from usdgarment.output import check_folds, write_outputs
+
+    folds = dict(folds or {})
+    check_folds(folds)
+    progress = progress or Progress(quiet=True)
+    outdir = Path(outdir)
+    _check_outdir(outdir)
     outdir.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{outdir.name}.tmp.", dir=outdir.parent))
     make_shareable(tmp)
@@ -233,7 +287,7 @@ def process(
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
-    if not quiet:
+    if not progress.quiet:
         progress.say("Table 1 (L2 stretch / L2 shear of the unfolding of each panel):")
         for line in format_table(report).splitlines():
             progress.say(line)

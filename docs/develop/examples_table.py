@@ -3,7 +3,7 @@
 Runs ``usdgarment.pipeline.run`` (read, sketch, flatten, approximate with the default
 neighbourhood, flatten) on every ``examples/<name>/<name>.usda`` with ITERATIONS
 iterations and prints per panel: L2 stretch before and after (ABF++, Sec. 4.4), the
-reduction factor of (L2 - 1), whether it meets issue 4's target (<= 1.0015 and >= 3x),
+reduction factor of (L2 - 1), whether it meets the target (<= 1.0015 and >= 3x),
 the deviation from the sketch (max / RMS, cm), the smallest signed distance of the
 garment to the body (cm; the sketch keeps >= 0.5) and the time of the approximation.
 With ``--body`` the approximation is re-run on the sketch with ``body=`` the distance
@@ -17,7 +17,7 @@ import time
 
 from usdgarment._resources import resource_dir
 from usdgarment.develop import approximate_with_history
-from usdgarment.pipeline import _flatten, run
+from usdgarment.pipeline import flatten_panels, run
 
 NAMES = ["skirt", "shirt", "bra", "miniskirt", "pantleg", "skirt_nodarts"]
 
@@ -37,7 +37,7 @@ def _with_body(r, iterations):
     )
     r.garment = g.with_points(V2)
     r.history = history
-    r.after = _flatten(r.garment, r.grains)
+    r.after = flatten_panels(r.garment, r.grains)
     return r
 
 

@@ -4,7 +4,7 @@ Runs ``usdgarment.pipeline.run`` (sketch, develop out of the body with the sketc
 iterations, as ``usdgarment process`` does) on every example, then flattens every panel
 before and after the approximation twice: with ABF++ alone (``abf``) and with the
 border-length refinement (``abf(..., border_lengths=True)``). Prints per panel the L2
-stretch before -> after, the reduction factor of (L2 - 1) and whether issue 4's target
+stretch before -> after, the reduction factor of (L2 - 1) and whether the target
 holds (after <= 1.0015 and >= 3x); per garment the worst seam or dart: the two sides'
 pattern lengths (cm) and their relative difference.
 

@@ -61,5 +61,37 @@ class Sketch:
     body: str = ""
     extra: dict = field(default_factory=dict)
 
+    @classmethod
+    def from_arrays(cls, name: str, strokes, **attributes) -> "Sketch":
+        """A sketch made of arrays (no file).
+
+        ``strokes``: ``(kind, side, points)`` or ``(kind, side, points, pin)`` tuples,
+        ``points`` (k,2) cm in the view plane (world x, y), or :class:`Stroke` objects;
+        ``attributes``: ``fabric``, ``iterations``, ``wrap``, ``offset``, ``edge_length``.
+        Each stroke is named ``/<name>/stroke_<i>`` in messages.
+
+        Example
+        -------
+        >>> import numpy as np
+        >>> sk = Sketch.from_arrays(
+        ...     "skirt", [("contour", "front", np.array([[0.0, 0], [20, 0], [20, 30]]))]
+        ... )
+        >>> sk.strokes[0].prim
+        '/skirt/stroke_0'
+        """
+        made = []
+        for i, s in enumerate(strokes):
+            if isinstance(s, Stroke):
+                made.append(s)
+                continue
+            kind, side, points, *rest = s
+            if kind not in STROKE_KINDS or side not in STROKE_SIDES:
+                raise ValueError(f"stroke {i}: kind {kind!r} / side {side!r} unknown")
+            P = np.array(points, dtype=np.float64)
+            if P.ndim != 2 or P.shape[1] != 2 or len(P) < 2:
+                raise ValueError(f"stroke {i}: points must be (k,2) with k >= 2, got {P.shape}")
+            made.append(Stroke(f"/{name}/stroke_{i}", kind, side, P, bool(rest and rest[0])))
+        return cls(prim=f"/{name}", file="", name=name, strokes=tuple(made), **attributes)
+
     def of_kind(self, kind: str) -> tuple[Stroke, ...]:
         return tuple(s for s in self.strokes if s.kind == kind)

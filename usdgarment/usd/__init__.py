@@ -17,6 +17,8 @@ from usdgarment.usd.validate import validate_stage
 from usdgarment.usd.write_body import write_body_stage
 from usdgarment.usd.write_sketch import write_sketch
 
+register_schema()
+
 __all__ = [
     "Scene",
     "bind_checker_material",

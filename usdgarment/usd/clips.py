@@ -2,7 +2,7 @@
 
 Sublayers do not merge time samples (the strongest layer with samples wins), so frames
 baked by separate jobs are joined with USD value clips: template clips with ``####``
-padding and a manifest, on ``/Garment/Folds`` (see DESIGN.md, USD conventions).
+padding and a manifest, on ``/Garment/Folds`` (USD value clips).
 """
 
 import re

@@ -1,32 +1,14 @@
 """Reading a whole input stage: the body and the garment sketches drawn over it."""
 
 import logging
-from dataclasses import dataclass
 from pathlib import Path
 
-from usdgarment.body.body import Body
-from usdgarment.sketch.strokes import Sketch
+from usdgarment.scene import Scene
 from usdgarment.usd.read_body import read_body
 from usdgarment.usd.read_sketch import read_sketches
 from usdgarment.usd.stage import _stage_file, open_stage
 
 log = logging.getLogger(__name__)
-
-
-@dataclass(frozen=True, eq=False)
-class Scene:
-    """What an input stage holds.
-
-    Attributes
-    ----------
-    body : the skinned mannequin (cm, Y up).
-    sketches : the GarmentSketch prims, in namespace order (may be empty).
-    file : the stage's root layer.
-    """
-
-    body: Body
-    sketches: tuple[Sketch, ...]
-    file: str
 
 
 def read_scene(path: str | Path) -> Scene:

@@ -19,7 +19,8 @@ def register_schema() -> None:
     folder (this one or an installed copy); registering a second copy is skipped.
 
     USD builds its schema registry once, on first use: this must run before the first
-    stage is opened or the first schema query (importing ``usdgarment`` calls it). If the
+    stage is opened or the first schema query (importing ``usdgarment.usd`` calls it;
+    importing ``usdgarment`` alone sets ``PXR_PLUGINPATH_NAME`` instead). If the
     registry was built earlier, the schema is not known to it; a warning says so. The
     readers in ``usdgarment.usd`` still work then (they fall back to the schema's
     defaults), but ``GarmentSketch`` prims get no fallback values from USD.

@@ -49,14 +49,14 @@ def write_body_stage(
     ----------
     path_or_stage : a ``.usda``/``.usdc`` path (created or overwritten, then saved) or an
         open stage to author into (not saved).
-    body : an object with the fields of ``usdgarment.body.test_body.CapsuleBody`` (or a
+    body : an object with the fields of ``usdgarment.body.capsule.CapsuleBody`` (or a
         ``Body``): ``points`` (n,3) cm Y up, ``faces`` (m,3), ``joint_names`` (J,) paths,
         ``joint_parents`` (J,), ``joint_indices`` and ``joint_weights`` (n,k),
         ``bind_transforms`` (J,4,4) world, row vectors, cm.
     poses : ``[(name, {joint short name: (axis, degrees)})]``, one pose per time code
         0, 1, 2...; each rotation turns the joint about an axis of its rest frame (cm, Y
         up). The pose names go into the SkelAnimation's ``customData["poseNames"]``.
-        Default: ``usdgarment.body.test_body.CAPSULE_POSES`` (rest, elbows bent, knees
+        Default: ``usdgarment.body.capsule.CAPSULE_POSES`` (rest, elbows bent, knees
         bent, torso twist). An empty sequence writes no SkelAnimation.
     root : path of the SkelRoot (the stage's default prim).
     meters_per_unit, up_axis : the stage's units and up axis ("Y" or "Z"); the arrays
@@ -67,7 +67,7 @@ def write_body_stage(
     Usd.Stage
         The stage written (SkelRoot ``root`` with ``Skeleton``, ``Mesh`` and ``Anim``).
     """
-    from usdgarment.body.test_body import CAPSULE_POSES
+    from usdgarment.body.capsule import CAPSULE_POSES
 
     if poses is None:
         poses = CAPSULE_POSES
@@ -159,3 +159,26 @@ def write_body_stage(
     if not isinstance(path_or_stage, Usd.Stage):
         stage.GetRootLayer().Save()
     return stage
+
+
+def write_posed_body(path: str | Path, body: Any, *, prim: str = "/Body") -> None:
+    """Write a body's posed points (``body.posed_points`` (T,n,3) at ``body.times``) as a
+    plain Mesh with time-sampled points, cm, Y up: the body of a scene made of arrays,
+    which has no stage of its own to reference."""
+    stage = Usd.Stage.CreateInMemory()
+    UsdGeom.SetStageMetersPerUnit(stage, 0.01)
+    UsdGeom.SetStageUpAxis(stage, UsdGeom.Tokens.y)
+    root = UsdGeom.Xform.Define(stage, prim)
+    stage.SetDefaultPrim(root.GetPrim())
+    mesh = UsdGeom.Mesh.Define(stage, f"{prim}/Mesh")
+    F = np.asarray(body.faces, dtype=np.int64)
+    mesh.CreateFaceVertexCountsAttr(Vt.IntArray([3] * len(F)))
+    mesh.CreateFaceVertexIndicesAttr(Vt.IntArray(F.ravel().tolist()))
+    mesh.CreateSubdivisionSchemeAttr(UsdGeom.Tokens.none)
+    points = mesh.CreatePointsAttr()
+    P = np.asarray(body.posed_points, dtype=np.float64)
+    for t, Pt in zip(np.asarray(body.times, dtype=np.float64), P, strict=True):
+        points.Set(Vt.Vec3fArray.FromNumpy(Pt.astype(np.float32)), Usd.TimeCode(float(t)))
+    lo, hi = P.reshape(-1, 3).min(axis=0), P.reshape(-1, 3).max(axis=0)
+    mesh.CreateExtentAttr(Vt.Vec3fArray([Gf.Vec3f(*map(float, lo)), Gf.Vec3f(*map(float, hi))]))
+    stage.GetRootLayer().Export(str(path))

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 import trimesh
 
-from usdgarment.body.test_body import CAPSULE_POSES, capsule_body
+from usdgarment.body.capsule import CAPSULE_POSES, capsule_body
 
 
 def test_size_and_orientation(capsule_arrays):
