@@ -92,6 +92,7 @@ def write_outputs(
     from usdgarment.usd.write_garment import (
         MeshOutput,
         PanelOutput,
+        body_placement,
         skel_root_of,
         write_folds,
         write_garment,
@@ -144,13 +145,15 @@ def write_outputs(
         body_layer = os.path.relpath(result.body.file, outdir.parent / _final_name(outdir))
         from usdgarment.usd import open_stage
 
-        skel_root = skel_root_of(open_stage(result.body.file), result.body.prim)
+        body_stage = open_stage(result.body.file)
+        skel_root = skel_root_of(body_stage, result.body.prim)
         write_scene(
             outdir / "scene.usda",
             body_layer,
             skel_root,
             start=float(np.min(folds_times)),
             end=float(np.max(folds_times)),
+            placement=body_placement(body_stage, skel_root),
         )
 
     report = {

@@ -13,7 +13,33 @@ import numpy as np
 from numpy.typing import NDArray
 from pxr import Gf, Kind, Sdf, Usd, UsdGeom, UsdSkel, Vt
 
+from usdgarment.usd.convert import _stage_to_cm
+
 FOLDS_PATH = "/Garment/Folds"
+SURFACE_PATH = "/Garment/Surface"
+# The op scene.usda puts first on the referenced body prim (outermost): input space -> cm, Y up.
+PLACEMENT_OP = "xformOp:transform:usdgarmentPlacement"
+
+
+@dataclass(frozen=True, eq=False)
+class BodyPlacement:
+    """Where ``scene.usda`` puts the body it references (see :func:`body_placement`).
+
+    Attributes
+    ----------
+    matrix : (4,4) float64, row vectors (USD's convention): a point p in the referenced
+        prim's parent space goes to ``[p, 1] @ matrix`` in the scene (cm, Y up).
+    op_order : the referenced prim's own ``xformOpOrder`` (composed in the input stage,
+        without ``!resetXformStack!``), kept after the placement op.
+    """
+
+    matrix: NDArray[np.float64]
+    op_order: tuple[str, ...] = ()
+
+    @property
+    def is_identity(self) -> bool:
+        """Whether the placement changes nothing (an input in cm, Y up, at the root)."""
+        return bool(np.allclose(self.matrix, np.eye(4), rtol=0.0, atol=1e-12))
 
 
 @dataclass(frozen=True, eq=False)
@@ -215,9 +241,17 @@ def write_scene(
     start: float,
     end: float,
     time_codes_per_second: float = 24.0,
+    placement: BodyPlacement | None = None,
 ) -> None:
     """Write ``scene.usda``: the input mannequin (referenced), garment.usda and folds.usda
     (sublayers, folds strongest) with the shot's time range.
+
+    One garment renders: ``/Garment/Surface`` (the developable rest shape, no time samples)
+    gets ``purpose = "guide"`` in this layer, an ``over``, so only the posed
+    ``/Garment/Folds`` shows in a render or a default import; ``garment.usda`` opened alone
+    still shows the surface. ``placement`` (see :func:`body_placement`): the transform that
+    puts the referenced body where the garment was made, in cm, Y up; None or an identity
+    authors nothing on the body prim.
 
     Authored with the Sdf API, so nothing is composed (or looked up) while writing.
     """
@@ -228,12 +262,54 @@ def write_scene(
     spec = Sdf.CreatePrimInLayer(layer, Sdf.Path(f"/{name}"))
     spec.specifier = Sdf.SpecifierDef
     spec.referenceList.Prepend(Sdf.Reference(body_layer, Sdf.Path(body_prim)))
+    if placement is not None and not placement.is_identity:
+        op = Sdf.AttributeSpec(
+            spec, PLACEMENT_OP, Sdf.ValueTypeNames.Matrix4d, Sdf.VariabilityVarying
+        )
+        op.default = Gf.Matrix4d(*map(float, np.asarray(placement.matrix).ravel()))
+        order = Sdf.AttributeSpec(
+            spec,
+            UsdGeom.Tokens.xformOpOrder,
+            Sdf.ValueTypeNames.TokenArray,
+            Sdf.VariabilityUniform,
+        )
+        order.default = Vt.TokenArray([PLACEMENT_OP, *placement.op_order])
+    surface = Sdf.CreatePrimInLayer(layer, Sdf.Path(SURFACE_PATH))
+    purpose = Sdf.AttributeSpec(
+        surface, UsdGeom.Tokens.purpose, Sdf.ValueTypeNames.Token, Sdf.VariabilityUniform
+    )
+    purpose.default = UsdGeom.Tokens.guide
     layer.startTimeCode = float(start)
     layer.endTimeCode = float(end)
     layer.timeCodesPerSecond = float(time_codes_per_second)
     layer.framesPerSecond = float(time_codes_per_second)
     layer.defaultPrim = "Garment"
     layer.Export(str(path))
+
+
+def body_placement(stage: Usd.Stage, prim_path: str) -> BodyPlacement:
+    """How ``scene.usda`` must place the input prim ``prim_path`` (the SkelRoot it
+    references) so that the body coincides with the garment (cm, Y up).
+
+    A reference brings the prim's own opinions but neither the input layer's
+    ``metersPerUnit`` / ``upAxis`` nor the transforms of the prim's ancestors. The placement
+    is the prim's parent-to-world transform in the input stage (at its earliest time code;
+    identity when the prim resets the transform stack) followed by the conversion of the
+    input stage's units and up axis to cm, Y up (``stage_conversion``): what
+    ``read_body`` applies to the body's points.
+    """
+    C, _, _ = _stage_to_cm(stage)
+    prim = stage.GetPrimAtPath(prim_path)
+    xformable = UsdGeom.Xformable(prim) if prim and prim.IsA(UsdGeom.Xformable) else None
+    parent = np.eye(4)
+    order: tuple[str, ...] = ()
+    if xformable is not None:
+        order = tuple(str(t) for t in (xformable.GetXformOpOrderAttr().Get() or ()))
+        if not xformable.GetResetXformStack():
+            time = Usd.TimeCode.EarliestTime()
+            parent = np.array(xformable.ComputeParentToWorldTransform(time), np.float64)
+        order = tuple(t for t in order if t != "!resetXformStack!")
+    return BodyPlacement(parent @ C, order)
 
 
 def skel_root_of(stage: Usd.Stage, prim_path: str) -> str:
