@@ -334,13 +334,16 @@ class DistanceField:
     ``origin + voxel * (i, j, k)`` and holds the signed distance in cm (negative inside) from
     that point to the surface.
 
-    Construction (all vectorised, one core; 2-3 s for the 27k-triangle mannequin at 1 cm
-    with the default 10 cm margin, a 121 x 188 x 64 grid; see ``benchmarks/bench_body.py``):
+    Construction (vectorised; see ``benchmarks/bench_body.py`` for the time on the
+    27k-triangle mannequin at 1 cm with the default 10 cm margin, a 121 x 188 x 64 grid).
+    Every sample's distance is computed once, as the distance to one triangle:
 
     1. *Narrow band, exact.* Every triangle visits the grid samples in its bounding box
-       dilated by ``band`` voxels and computes exact point-triangle distances (Ericson's
-       closest-point walk), keeping the minimum and the triangle per sample. Samples closer
-       than ``band`` voxels to the surface are then exact.
+       dilated by ``band`` voxels that lie within ``band`` voxels of its plane and of its
+       bounding sphere (two cheap lower bounds of the distance: a third of the pairs go)
+       and computes exact point-triangle distances (Ericson's closest-point walk), keeping
+       the minimum and the triangle per sample. Samples closer than ``band`` voxels to the
+       surface are then exact.
     2. *Propagation.* ``scipy.ndimage.distance_transform_edt`` with ``return_indices`` gives
        every other sample the triangle of its nearest band sample, and its exact distance to
        that triangle is computed (an upper bound of the true distance). The nearest band
@@ -352,11 +355,15 @@ class DistanceField:
        surface, p99 0.25 / max 0.7 cm farther out (where nothing is refined).
     3. *Sign*, robust to holes (a body mesh may be open at the eyes, mouth or neck) and to
        self-intersections (posed limbs, triangle soups):
-       a) each sample gets the sign of ``(x - q) . n`` where ``q`` is its closest surface point
-          and ``n`` the angle-weighted pseudonormal of the closest feature (face, edge or
-          vertex; Baerentzen & Aanaes 2005) -- exact for a closed, consistently oriented
-          mesh, also in thin parts (fingers, ears) narrower than a voxel, and right for most
-          samples near a hole (behind a hole the closest rim point still faces away);
+       a) each band sample gets the sign of ``(x - q) . n`` where ``q`` is its closest
+          surface point and ``n`` the angle-weighted pseudonormal of the closest feature
+          (face, edge or vertex; Baerentzen & Aanaes 2005) -- exact for a closed,
+          consistently oriented mesh, also in thin parts (fingers, ears) narrower than a
+          voxel, and right for most samples near a hole (behind a hole the closest rim
+          point still faces away); every other sample takes the sign of the band sample
+          its triangle came from in step 2 (its nearest band sample: the segment to it
+          stays on one side of the surface), the same sign on the mannequin at a twentieth
+          of the work;
        b) samples farther than ``seal`` cm from every triangle form 6-connected regions
           (``scipy.ndimage.label``); the surface dilated by ``seal`` closes holes narrower
           than ``2 * seal``. A region that does not reach the grid border is enclosed: all
@@ -485,12 +492,29 @@ class DistanceField:
         )
         nearest_flat = np.ravel_multi_index(tuple(nearest.reshape(3, -1)), tuple(shape))
         tri = best_t[nearest_flat]
-        del nearest, nearest_flat
-        rows = np.flatnonzero((gap.reshape(-1) > 0) & (gap.reshape(-1) * voxel <= _REFINE))
+        seed = nearest_flat  # the band sample each sample took its triangle from
+        del nearest
+        gap = gap.reshape(-1)
+        rows = np.flatnonzero((gap > 0) & (gap * voxel <= _REFINE))
+        rest = np.flatnonzero(gap * voxel > _REFINE)
         del gap
-        _refine(_triangle_constants(V, F), origin, voxel, shape, tri, rows, _SWEEPS)
+        K = _triangle_constants(V, F)
+        dist = np.empty(n_samples)
+        dist[rows] = _refine(K, origin, voxel, shape, tri, rows, _SWEEPS)
+        X = origin + voxel * np.stack(np.unravel_index(rest, tuple(shape)), axis=1)
+        v, w, _, _ = _closest_on_triangles(X, tri[rest], K)
+        dist[rest] = _distances(K, X, tri[rest], v, w)
+        del X, v, w
 
-        dist, outside = _distance_and_side(V, F, origin, voxel, shape, tri)
+        # Step 3a on the band (and its distances from the closest points: exactly 0 on the
+        # surface); every other sample is on its seed's side (the segment to its nearest
+        # band sample does not cross the surface).
+        band_rows = np.flatnonzero(exact)
+        outside = np.empty(n_samples, dtype=bool)
+        dist[band_rows], outside[band_rows] = _band_side(
+            V, F, origin, voxel, shape, band_rows, tri[band_rows]
+        )
+        outside = outside[seed]
         outside = _repair_sign(outside, dist > seal, tuple(shape))
         grid = np.where(outside, dist, -dist).reshape(shape)
         return cls(grid, origin, voxel, vertices=V, faces=F)
@@ -733,18 +757,6 @@ class DistanceField:
         return g
 
 
-def _sample_positions(
-    origin: NDArray[np.float64], voxel: float, shape: NDArray[np.int64]
-) -> NDArray[np.float64]:
-    """(N,3) positions of all grid samples in C order."""
-    axes = [origin[i] + voxel * np.arange(shape[i]) for i in range(3)]
-    X = np.empty((*shape, 3))
-    X[..., 0] = axes[0][:, None, None]
-    X[..., 1] = axes[1][None, :, None]
-    X[..., 2] = axes[2][None, None, :]
-    return X.reshape(-1, 3)
-
-
 def _rasterise_band(
     V: NDArray[np.float64],
     F: NDArray[np.int64],
@@ -771,6 +783,14 @@ def _rasterise_band(
     n_samples = int(np.prod(shape))
     best_d = np.full(n_samples, np.inf)
     best_t = np.zeros(n_samples, dtype=np.int64)
+    reach = band * voxel
+    normal = np.cross(K[:, 3:6], K[:, 6:9])
+    length = np.linalg.norm(normal, axis=1, keepdims=True)
+    unit = np.divide(normal, length, out=np.zeros_like(normal), where=length > 0)
+    centre = T.mean(axis=1)
+    # Slightly widened so that rounding never drops a pair at the band's edge.
+    sphere = np.linalg.norm(T - centre[:, None, :], axis=2).max(axis=1) + reach + 1e-9 * voxel
+    reach = reach + 1e-9 * voxel
 
     ends = np.cumsum(counts)
     # Chunk boundaries so that each chunk holds about _CHUNK_PAIRS pairs.
@@ -788,6 +808,14 @@ def _rasterise_band(
         ix = rest // d[:, 1]
         ijk = np.take(lo, tri, axis=0) + np.stack([ix, iy, iz], axis=1)
         X = origin + voxel * ijk
+        # Only pairs that can be within the band: no farther than ``reach`` from the
+        # triangle's plane nor from its bounding sphere (both lower bounds of the distance).
+        h = np.einsum("ij,ij->i", X - np.take(K[:, 0:3], tri, axis=0), np.take(unit, tri, axis=0))
+        C = X - np.take(centre, tri, axis=0)
+        keep = np.flatnonzero(
+            (np.abs(h) <= reach) & (np.einsum("ij,ij->i", C, C) <= np.take(sphere, tri) ** 2)
+        )
+        tri, ijk, X = tri[keep], ijk[keep], X[keep]
         dist = np.sqrt(_closest_on_triangles(X, tri, K)[3])
         lin = _flat_index(ijk, strides)
         np.minimum.at(best_d, lin, dist)
@@ -804,19 +832,20 @@ def _refine(
     tri: NDArray[np.int64],
     rows: NDArray[np.int64],
     sweeps: int,
-) -> None:
-    """Let the samples ``rows`` adopt a 6-neighbour's triangle where it is closer (in place).
+) -> NDArray[np.float64]:
+    """Let the samples ``rows`` adopt a 6-neighbour's triangle where it is closer (in place);
+    returns the distances (k,) of the rows to their final triangles (:func:`_distances`).
 
     Removes most of the seed bias of the distance-transform propagation (step 2) near the
     band: each sweep tests the triangles of the six face neighbours, in place, so a better
     triangle travels several samples per sweep along the sweep direction.
     """
     if rows.size == 0:
-        return
+        return np.zeros(0)
     strides = np.array([shape[1] * shape[2], shape[2], 1])
     ijk = np.stack(np.unravel_index(rows, tuple(shape)), axis=1)
     X = origin + voxel * ijk
-    best = _closest_on_triangles(X, tri[rows], K)[3]
+    v, w, _, best = _closest_on_triangles(X, tri[rows], K)
     neighbours = []
     for axis in range(3):
         for step in (-1, 1):
@@ -832,38 +861,51 @@ def _refine(
             own = tri[rows]
             test = np.flatnonzero((cand != own) & ((cand != tested[d, 1]) | (own != tested[d, 0])))
             tested[d, 0], tested[d, 1] = own, cand
-            d2 = _closest_on_triangles(X[test], cand[test], K)[3]
+            tv, tw, _, d2 = _closest_on_triangles(X[test], cand[test], K)
             better = d2 < best[test]
             test = test[better]
             best[test] = d2[better]
+            v[test], w[test] = tv[better], tw[better]
             tri[rows[test]] = cand[test]
+    return _distances(K, X, tri[rows], v, w)
 
 
-def _distance_and_side(
+def _distances(
+    K: NDArray[np.float64],
+    X: NDArray[np.float64],
+    tri: NDArray[np.int64],
+    v: NDArray[np.float64],
+    w: NDArray[np.float64],
+) -> NDArray[np.float64]:
+    """``|X - Q|`` for the closest points ``Q = A + v (B - A) + w (C - A)`` of the triangles
+    ``tri`` (:func:`_closest_pairs`' coordinates), summed as :func:`_closest_points` sums
+    them: exactly 0 on the surface, where the squared-distance expansion is not."""
+    k = np.take(K, tri, axis=0)
+    D = X - (k[:, 0:3] + v[:, None] * k[:, 3:6] + w[:, None] * k[:, 6:9])
+    return np.sqrt((D[:, 0] * D[:, 0] + D[:, 1] * D[:, 1]) + D[:, 2] * D[:, 2])
+
+
+def _band_side(
     V: NDArray[np.float64],
     F: NDArray[np.int64],
     origin: NDArray[np.float64],
     voxel: float,
     shape: NDArray[np.int64],
+    rows: NDArray[np.int64],
     tri: NDArray[np.int64],
 ) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
-    """Exact distance of every sample to its triangle and its pseudonormal side (step 3a)."""
+    """Distance of the samples ``rows`` to their triangles ``tri`` (as ``|x - q|``) and
+    whether they lie on the outer side of the angle-weighted pseudonormal of the closest
+    feature (step 3a): ``(dist (k,), outside (k,))``."""
     face_n, edge_n, vert_n = _pseudonormals(V, F)
-    X_all = _sample_positions(origin, voxel, shape)
-    n_samples = X_all.shape[0]
-    dist = np.empty(n_samples)
-    outside = np.empty(n_samples, dtype=bool)
-    for a in range(0, n_samples, _CHUNK_PAIRS):
-        b = min(a + _CHUNK_PAIRS, n_samples)
-        X, t = X_all[a:b], tri[a:b]
-        Q, dist[a:b], _, feature = _closest_points(V, F, X, t)
-        normal = np.take(face_n, t, axis=0)
-        is_edge = feature >= _EDGE_AB
-        normal[is_edge] = edge_n[t[is_edge], feature[is_edge] - _EDGE_AB]
-        is_vert = (feature >= _VERT_A) & (feature <= _VERT_C)
-        normal[is_vert] = vert_n[F[t[is_vert], feature[is_vert] - _VERT_A]]
-        outside[a:b] = np.einsum("ij,ij->i", X - Q, normal) >= 0.0
-    return dist, outside
+    X = origin + voxel * np.stack(np.unravel_index(rows, tuple(shape)), axis=1)
+    Q, dist, _, feature = _closest_points(V, F, X, tri)
+    normal = np.take(face_n, tri, axis=0)
+    is_edge = feature >= _EDGE_AB
+    normal[is_edge] = edge_n[tri[is_edge], feature[is_edge] - _EDGE_AB]
+    is_vert = (feature >= _VERT_A) & (feature <= _VERT_C)
+    normal[is_vert] = vert_n[F[tri[is_vert], feature[is_vert] - _VERT_A]]
+    return dist, np.einsum("ij,ij->i", X - Q, normal) >= 0.0
 
 
 def _repair_sign(
