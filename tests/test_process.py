@@ -68,6 +68,25 @@ def test_garment_layer_structure(outdir):
     assert stage.GetPrimAtPath("/Garment/Folds").IsA(UsdGeom.Mesh)
 
 
+def test_scene_renders_one_garment_mesh(outdir):
+    """scene.usda draws the posed folds only; garment.usda alone still shows the surface."""
+
+    def drawn(stage):
+        return [
+            str(p.GetPath())
+            for p in stage.Traverse()
+            if p.IsA(UsdGeom.Mesh)
+            and str(p.GetPath()).startswith("/Garment/")
+            and UsdGeom.Imageable(p).ComputeVisibility() != UsdGeom.Tokens.invisible
+            and UsdGeom.Imageable(p).ComputePurpose()
+            in (UsdGeom.Tokens.default_, UsdGeom.Tokens.render)
+        ]
+
+    assert drawn(Usd.Stage.Open(str(outdir / "scene.usda"))) == ["/Garment/Folds"]
+    alone = Usd.Stage.Open(str(outdir / "garment.usda"))
+    assert sorted(drawn(alone)) == ["/Garment/Folds", "/Garment/Surface"]
+
+
 def test_folds_play_for_every_pose_and_stay_out_of_the_body(outdir):
     from usdgarment.body import signed_distance
     from usdgarment.usd import read_body
