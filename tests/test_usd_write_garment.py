@@ -153,3 +153,49 @@ def test_blender_imports_one_garment_on_the_body(tmp_path, capsule_arrays, units
     lo, hi = expected.posed_points[0].min(axis=0), expected.posed_points[0].max(axis=0)
     np.testing.assert_allclose(P_cm.min(axis=0), lo, atol=0.05)
     np.testing.assert_allclose(P_cm.max(axis=0), hi, atol=0.05)
+
+
+@pytest.mark.slow
+def test_a_metres_z_up_copy_of_an_example_gets_its_body_on_the_garment(tmp_path):
+    """The pant leg example rewritten in metres, Z up (body and sketch, rest pose only):
+    ``process`` reads it in cm, Y up, and its scene.usda puts the body back there, round the
+    garment; the copy at the stage's own scale would be 100 times too small and lying."""
+    from scipy.spatial import cKDTree
+
+    from usdgarment._resources import resource_dir
+    from usdgarment.pipeline import process
+    from usdgarment.usd.read_sketch import read_sketches
+    from usdgarment.usd.write_sketch import write_sketch
+
+    src = resource_dir("examples") / "pantleg" / "pantleg.usda"
+    body = read_body(src)
+    (sketch,) = read_sketches(src)
+    copy = tmp_path / "pantleg_m_zup.usda"
+    stage = write_body_stage(
+        copy, body, poses=(), root="/Mannequin", meters_per_unit=1.0, up_axis="Z"
+    )
+    UsdGeom.Scope.Define(stage, "/Sketches")
+    strokes = [(Path(s.prim).name, s.kind, s.side, s.points, s.pin) for s in sketch.strokes]
+    write_sketch(
+        stage,
+        "/Sketches/pantleg",
+        strokes,
+        body="/Mannequin",
+        fabric=sketch.fabric,
+        iterations=2,
+        wrap=sketch.wrap,
+        offset_cm=sketch.offset,
+        edge_length_cm=sketch.edge_length,
+    )
+    stage.GetRootLayer().Save()
+    assert 'upAxis = "Z"' in copy.read_text()
+
+    out = tmp_path / "out"
+    process(copy, out, quiet=True)
+    scene = Usd.Stage.Open(str(out / "scene.usda"))
+    in_scene = read_body(scene, body_prim="/Mannequin")
+    np.testing.assert_allclose(in_scene.points, body.points, rtol=0, atol=1e-3)
+    folds = scene.GetPrimAtPath("/Garment/Folds").GetAttribute("points")
+    P = np.asarray(folds.Get(folds.GetTimeSamples()[0]), np.float64)
+    gap = cKDTree(in_scene.points).query(P)[0]
+    assert gap.max() < 10.0  # the pant leg round the leg, in the scene's cm
