@@ -92,6 +92,7 @@ def write_outputs(
     from usdgarment.usd.write_garment import (
         MeshOutput,
         PanelOutput,
+        body_placement,
         skel_root_of,
         write_folds,
         write_garment,
@@ -142,14 +143,16 @@ def write_outputs(
         )
         write_folds(outdir / "folds.usda", folds_times, folds_points)
         if result.body.file:
-            body_layer = os.path.relpath(result.body.file, outdir.parent / _final_name(outdir))
             from usdgarment.usd import open_stage
 
-            skel_root = skel_root_of(open_stage(result.body.file), result.body.prim)
-        else:  # a body made of arrays: its posed points as a mesh layer of its own
+            body_layer = os.path.relpath(result.body.file, outdir.parent / _final_name(outdir))
+            body_stage = open_stage(result.body.file)
+            skel_root = skel_root_of(body_stage, result.body.prim)
+            placement = body_placement(body_stage, skel_root)
+        else:  # a body made of arrays: its posed points as a mesh layer of its own (cm, Y up)
             from usdgarment.usd.write_body import write_posed_body
 
-            body_layer, skel_root = "./body.usda", "/Body"
+            body_layer, skel_root, placement = "./body.usda", "/Body", None
             write_posed_body(outdir / "body.usda", result.body, prim=skel_root)
         write_scene(
             outdir / "scene.usda",
@@ -157,6 +160,7 @@ def write_outputs(
             skel_root,
             start=float(np.min(folds_times)),
             end=float(np.max(folds_times)),
+            placement=placement,
         )
 
     report = {
