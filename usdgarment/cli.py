@@ -1,4 +1,5 @@
-"""The ``usdgarment`` command line: process, inspect, folds-demo.
+"""The ``usdgarment`` command line: process, inspect, folds-demo, template, export-svg,
+import-svg.
 
 Exit status: 0 done; 2 bad input (one message naming the file and the prim path at
 fault); 1 an internal error.
@@ -64,7 +65,82 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("-q", "--quiet", action="store_true")
 
     sub.add_parser("fabrics", help="list the fabric library")
+    _drawing_parsers(sub)
     return parser
+
+
+def _drawing_parsers(sub) -> None:
+    """template, export-svg and import-svg: drawing a garment without code."""
+    p = sub.add_parser("template", help="SVG and PNG sheets of the mannequin to draw over")
+    p.add_argument("input", type=Path, help="stage with the skinned mannequin")
+    p.add_argument("-o", "--output", type=Path, required=True, help="output folder")
+    p.add_argument("-q", "--quiet", action="store_true")
+
+    p = sub.add_parser("export-svg", help="a stage's GarmentSketch as an SVG drawing sheet")
+    p.add_argument("input", type=Path, help="stage with a GarmentSketch")
+    p.add_argument("-o", "--output", type=Path, required=True, help="the SVG to write")
+    p.add_argument("--sketch", default=None, help="name or path of the GarmentSketch")
+    p.add_argument("-q", "--quiet", action="store_true")
+
+    p = sub.add_parser("import-svg", help="an SVG drawing sheet to a GarmentSketch stage")
+    p.add_argument("input", type=Path, help="the SVG drawing")
+    p.add_argument(
+        "--body",
+        type=Path,
+        default=None,
+        help="stage of the mannequin the drawing is over; the output references it "
+        "(without --body, OUTPUT must be an existing stage: its sketch is replaced)",
+    )
+    p.add_argument("-o", "--output", type=Path, required=True, help="the stage to write")
+    p.add_argument("--name", default=None, help="the garment's name (default: the SVG's)")
+    p.add_argument("--fabric", default=None)
+    p.add_argument("--iterations", type=int, default=None)
+    p.add_argument("--wrap", choices=("both", "front"), default=None)
+    p.add_argument("--offset", type=float, default=None, metavar="CM")
+    p.add_argument("--edge-length", type=float, default=None, metavar="CM")
+    p.add_argument(
+        "--tolerance", type=float, default=0.05, metavar="CM", help="curve flattening (0.05)"
+    )
+    p.add_argument("-q", "--quiet", action="store_true")
+
+
+def _run_drawing(args: argparse.Namespace) -> int:
+    if args.command == "template":
+        from usdgarment.sketch_files import write_template
+
+        for path in write_template(args.input, args.output):
+            if not args.quiet:
+                print(path, file=sys.stderr)
+        return 0
+    if args.command == "export-svg":
+        from usdgarment.sketch_files import export_svg
+
+        path = export_svg(args.input, args.output, sketch=args.sketch)
+        if not args.quiet:
+            print(path, file=sys.stderr)
+        return 0
+    if args.command == "import-svg":
+        from usdgarment.sketch_files import import_svg
+
+        given = {
+            "fabric": args.fabric,
+            "iterations": args.iterations,
+            "wrap": args.wrap,
+            "offset": args.offset,
+            "edgeLength": args.edge_length,
+        }
+        path = import_svg(
+            args.input,
+            args.output,
+            body=args.body,
+            name=args.name,
+            settings={k: v for k, v in given.items() if v is not None},
+            tolerance_cm=args.tolerance,
+        )
+        if not args.quiet:
+            print(path, file=sys.stderr)
+        return 0
+    raise AssertionError(args.command)
 
 
 def _folds_arguments(p: argparse.ArgumentParser) -> None:
@@ -161,6 +237,8 @@ def _run(args: argparse.Namespace) -> int:
                 f"{fab.description}"
             )
         return 0
+    if args.command in ("template", "export-svg", "import-svg"):
+        return _run_drawing(args)
     raise AssertionError(args.command)
 
 

@@ -1,0 +1,59 @@
+"""A garment drawing as plain data: named strokes in world (X, Y) cm and the sketch's settings.
+
+The same content as a ``GarmentSketch`` prim (Sec. 3: contour, seam and dart strokes drawn
+over the front or the back view), independent of USD and of SVG.
+"""
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+
+KINDS = ("contour", "seam", "dart")
+SIDES = ("front", "back")
+WRAPS = ("both", "front")
+
+# The settings every bundled example starts from (examples/README.md); the edge length
+# and iteration count are the ones a new garment of about a skirt's size does well with.
+SKETCH_DEFAULTS: dict[str, object] = {
+    "fabric": "cotton",
+    "iterations": 15,
+    "wrap": "both",
+    "offset": 0.5,
+    "edgeLength": 2.0,
+}
+
+# Stroke colours of the template's legend (sRGB): black contour, red seam, blue dart.
+KIND_COLOURS = {"contour": "#000000", "seam": "#d91a1a", "dart": "#1a4de6"}
+
+
+@dataclass(frozen=True, eq=False)
+class DrawnStroke:
+    """One stroke: ``points`` (k,2) float64, world (X, Y) in cm, on the view ``side``."""
+
+    name: str
+    kind: str
+    side: str
+    points: NDArray[np.float64]
+    pin: bool = False
+
+
+@dataclass(frozen=True, eq=False)
+class Drawing:
+    """A garment's strokes and settings.
+
+    Attributes
+    ----------
+    name : the garment's name (the GarmentSketch prim's name).
+    strokes : in drawing order (the order of the prims under the sketch).
+    settings : any of ``fabric``, ``iterations``, ``wrap``, ``offset`` (cm) and
+        ``edgeLength`` (cm); missing ones take ``SKETCH_DEFAULTS``.
+    """
+
+    name: str
+    strokes: tuple[DrawnStroke, ...]
+    settings: dict = field(default_factory=dict)
+
+    def resolved_settings(self) -> dict:
+        """``settings`` completed with ``SKETCH_DEFAULTS``, in a fixed key order."""
+        return {k: self.settings.get(k, v) for k, v in SKETCH_DEFAULTS.items()}
