@@ -1,5 +1,5 @@
 """The ``usdgarment`` command line: process, inspect, folds-demo, template, export-svg,
-import-svg.
+import-svg, edit.
 
 Exit status: 0 done; 2 bad input (one message naming the file and the prim path at
 fault); 1 an internal error.
@@ -70,7 +70,7 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def _drawing_parsers(sub) -> None:
-    """template, export-svg and import-svg: drawing a garment without code."""
+    """template, export-svg, import-svg and edit: drawing a garment without code."""
     p = sub.add_parser("template", help="SVG and PNG sheets of the mannequin to draw over")
     p.add_argument("input", type=Path, help="stage with the skinned mannequin")
     p.add_argument("-o", "--output", type=Path, required=True, help="output folder")
@@ -101,6 +101,13 @@ def _drawing_parsers(sub) -> None:
     p.add_argument(
         "--tolerance", type=float, default=0.05, metavar="CM", help="curve flattening (0.05)"
     )
+    p.add_argument("-q", "--quiet", action="store_true")
+
+    p = sub.add_parser("edit", help="draw the sketch of a stage in the browser (a local page)")
+    p.add_argument("input", type=Path, help="stage to edit (its sketch is saved into it)")
+    p.add_argument("--port", type=int, default=8765, help="port (8765; 0: any free one)")
+    p.add_argument("--host", default="127.0.0.1", help="address to bind (127.0.0.1)")
+    p.add_argument("--sketch", default=None, help="name of the GarmentSketch to edit")
     p.add_argument("-q", "--quiet", action="store_true")
 
 
@@ -140,7 +147,10 @@ def _run_drawing(args: argparse.Namespace) -> int:
         if not args.quiet:
             print(path, file=sys.stderr)
         return 0
-    raise AssertionError(args.command)
+    from usdgarment.editor import serve
+
+    serve(args.input, host=args.host, port=args.port, sketch=args.sketch, quiet=args.quiet)
+    return 0
 
 
 def _folds_arguments(p: argparse.ArgumentParser) -> None:
@@ -237,7 +247,7 @@ def _run(args: argparse.Namespace) -> int:
                 f"{fab.description}"
             )
         return 0
-    if args.command in ("template", "export-svg", "import-svg"):
+    if args.command in ("template", "export-svg", "import-svg", "edit"):
         return _run_drawing(args)
     raise AssertionError(args.command)
 

@@ -168,13 +168,14 @@ def import_svg(
     drawing = read_drawing(
         text, file=str(svg), sheet=sheet, name=name, settings=settings, tolerance_cm=tolerance_cm
     )
-    _check_fabric(drawing, str(svg))
+    check_fabric(drawing, str(svg))
     if body is not None:
         return write_sketch_stage(out, drawing, body_stage=body_stage)
     return write_sketch_into(out, drawing)
 
 
-def _check_fabric(drawing: Drawing, file: str) -> None:
+def check_fabric(drawing: Drawing, file: str) -> None:
+    """``InputError`` naming ``file`` when the drawing's fabric is not in the library."""
     from usdgarment.folds.fabrics import fabric
 
     try:

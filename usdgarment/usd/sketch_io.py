@@ -175,3 +175,32 @@ def _export(layer: Sdf.Layer, out: Path) -> None:
     with replacing(out, f".{out.stem}.", out.suffix or ".usda") as tmp:
         text = layer.ExportToString()
         tmp.write_text(text)
+
+
+def read_garment_surface(path: str | Path) -> tuple[np.ndarray, np.ndarray, np.ndarray, list]:
+    """``/Garment/Surface`` of a garment.usda written by ``process``, for previews.
+
+    Returns V (n,3) cm, F (m,3) triangles (polygons fan-split), the panel index per
+    triangle (-1 outside every ``garmentPanel`` subset) and the panel names.
+    """
+    stage = open_stage(path)
+    file = _stage_file(stage)
+    mesh = UsdGeom.Mesh(stage.GetPrimAtPath("/Garment/Surface"))
+    if not mesh:
+        raise InputError("no /Garment/Surface mesh", file=file, prim="/Garment/Surface")
+    V = np.asarray(mesh.GetPointsAttr().Get(), np.float64).reshape(-1, 3)
+    counts = np.asarray(mesh.GetFaceVertexCountsAttr().Get(), np.int64)
+    idx = np.asarray(mesh.GetFaceVertexIndicesAttr().Get(), np.int64)
+    starts = np.r_[0, np.cumsum(counts)[:-1]]
+    tris, owner = [], []
+    for f, (s, c) in enumerate(zip(starts, counts, strict=True)):
+        for k in range(1, c - 1):
+            tris.append((idx[s], idx[s + k], idx[s + k + 1]))
+            owner.append(f)
+    F = np.array(tris, np.int64).reshape(-1, 3)
+    face_panel = np.full(len(counts), -1, np.int64)
+    names = []
+    for p, subset in enumerate(UsdGeom.Subset.GetGeomSubsets(mesh, familyName="garmentPanel")):
+        names.append(subset.GetPrim().GetName())
+        face_panel[np.asarray(subset.GetIndicesAttr().Get(), np.int64)] = p
+    return V, F, face_panel[np.array(owner, np.int64)], names
