@@ -129,3 +129,14 @@ def test_bad_input_names_the_stroke(server):
     )
     reply = json.loads(data)
     assert status == 422 and reply["stroke"] == "hem" and "does not close" in reply["error"]
+
+
+def test_edit_on_a_stage_without_a_body_is_exit_2(tmp_path, capsys):
+    from usdgarment.cli import main
+
+    assert main(["edit", str(tmp_path / "nope.usda"), "--port", "0", "-q"]) == 2
+    assert "nope.usda" in capsys.readouterr().err
+    bare = tmp_path / "bare.usda"
+    bare.write_text('#usda 1.0\n\ndef Xform "World"\n{\n}\n')
+    assert main(["edit", str(bare), "--port", "0", "-q"]) == 2
+    assert "SkelRoot" in capsys.readouterr().err

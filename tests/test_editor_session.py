@@ -1,5 +1,6 @@
 """The editor's session: the sketch as page JSON, validation naming strokes, saving."""
 
+import time
 from pathlib import Path
 
 import numpy as np
@@ -106,3 +107,24 @@ def test_outputs_are_served_only_by_the_names_a_run_listed(session):
     assert session.output_file("report.json") is None
     assert session.output_file("../dress.usda") is None
     assert session.status() == {"state": "idle"}
+
+
+def test_a_failing_process_names_the_stroke_at_fault(session):
+    seam = session.sheet.to_page(np.array([[-5.0, 100.0], [5.0, 90.0]]), "front").tolist()
+    page = {
+        "strokes": [
+            {"name": "outline", "kind": "contour", "side": "front", "points": _square(session)},
+            {"name": "floating", "kind": "seam", "side": "front", "points": seam},
+        ],
+        "settings": {"edgeLength": 3, "iterations": 0},
+    }
+    session.save(page)
+    session.start_process()
+    end = time.monotonic() + 120
+    while session.status()["state"] == "running" and time.monotonic() < end:
+        time.sleep(0.2)
+    status = session.status()
+    assert status["state"] == "failed" and status["exit"] == 2
+    assert status["error"]["stroke"] == "floating"
+    assert "/Sketches/dress/floating" in status["error"]["message"]
+    assert session.output_file("report.json") is None

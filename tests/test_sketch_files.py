@@ -111,3 +111,46 @@ def test_a_round_tripped_example_processes_to_the_same_garment(tmp_path, name):
     for pa, pb in zip(ra["panels"], rb["panels"], strict=True):
         for key in ("stretch_before", "shear_before", "stretch_after", "shear_after"):
             assert pb[key] == pytest.approx(pa[key], rel=1e-9, abs=1e-12), key
+
+
+def test_import_into_a_stage_whose_sketch_lives_in_another_layer_is_refused(tmp_path, capsys):
+    stage = tmp_path / "wrapper.usda"
+    stage.write_text(f"#usda 1.0\n(\n    subLayers = [@{EXAMPLES / 'skirt' / 'skirt.usda'}@]\n)\n")
+    svg = tmp_path / "skirt.svg"
+    assert main(["export-svg", str(stage), "-o", str(svg), "-q"]) == 0
+    before = stage.read_text()
+    assert main(["import-svg", str(svg), "-o", str(stage), "-q"]) == 2
+    assert "also authored in" in capsys.readouterr().err
+    assert stage.read_text() == before
+
+
+def test_curves_in_a_transformed_layer_flatten_within_0_05_cm(tmp_path):
+    from usdgarment.drawing import read_drawing, sheet_for_body
+    from usdgarment.usd import read_body
+
+    sheet = sheet_for_body(read_body(RIG).points)
+    # a closed outline of two cubic Beziers drawn at half scale inside a scale(2) group
+    x0, y0 = sheet.front_x0 / 2, (sheet.y0 - 1000) / 2
+    d = f"M {x0 - 100},{y0} C {x0 - 100},{y0 - 80} {x0 + 100},{y0 - 80} {x0 + 100},{y0} "
+    d += f"C {x0 + 100},{y0 + 80} {x0 - 100},{y0 + 80} {x0 - 100},{y0} Z"
+    svg = (
+        '<svg xmlns="http://www.w3.org/2000/svg" '
+        'xmlns:inkscape="http://www.inkscape.org/namespaces/inkscape">'
+        '<g inkscape:groupmode="layer" inkscape:label="front contour" transform="scale(2)">'
+        f'<path id="blob" d="{d}"/></g></svg>'
+    )
+    drawing = read_drawing(svg, file="blob.svg", sheet=sheet)
+    (s,) = drawing.strokes
+    # the exact first curve in world cm: control points through scale(2) and the sheet
+    ctrl = np.array([[x0 - 100, y0], [x0 - 100, y0 - 80], [x0 + 100, y0 - 80], [x0 + 100, y0]])
+    C = sheet.to_world(2 * ctrl, "front")
+    t = np.linspace(0, 1, 4001)[:, None]
+    exact = (1 - t) ** 3 * C[0] + 3 * (1 - t) ** 2 * t * C[1] + 3 * (1 - t) * t**2 * C[2]
+    exact = exact + t**3 * C[3]
+    P = s.points
+    A, B = P[:-1], P[1:]
+    AB = B - A
+    tt = np.clip(np.einsum("qsk,sk->qs", exact[:, None] - A, AB) / (AB**2).sum(1), 0, 1)
+    dist = np.linalg.norm(exact[:, None] - (A + tt[..., None] * AB), axis=2).min(axis=1)
+    assert dist.max() <= 0.05
+    assert len(P) < 200  # adaptive, not a fixed fine step

@@ -134,7 +134,8 @@ def write_sketch_into(stage_path: str | Path, drawing: Drawing) -> Path:
 
     An existing GarmentSketch of that name keeps its prim path and its ``garment:body``
     target; its old strokes are removed. A new one goes to ``/Sketches/<name>``, its body
-    the stage's first SkelRoot. Other prims and layers are left as they are.
+    the stage's first SkelRoot. Other prims and layers are left as they are; a sketch
+    authored (also) in another layer is an ``InputError`` (its strokes there would stay).
     """
     stage_path = Path(stage_path)
     stage = open_stage(stage_path)
@@ -155,6 +156,18 @@ def write_sketch_into(stage_path: str | Path, drawing: Drawing) -> Path:
     if not body:
         raise InputError("the stage has no SkelRoot to draw over", file=file, prim="/")
     layer = stage.GetRootLayer()
+    if stage.GetPrimAtPath(path):
+        # strokes authored in a sublayer or a reference would survive the root layer's
+        # edit and mix with the new ones: refuse rather than write a muddled sketch
+        stack = stage.GetPrimAtPath(path).GetPrimStack()
+        others = sorted({s.layer.identifier for s in stack if s.layer != layer})
+        if others:
+            raise InputError(
+                f"the sketch is also authored in {', '.join(others)}: edit the layer that "
+                "holds it (or flatten the stage first)",
+                file=file,
+                prim=path,
+            )
     spec = layer.GetPrimAtPath(path)
     if spec:
         parent = spec.nameParent
