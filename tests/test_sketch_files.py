@@ -25,7 +25,7 @@ def test_template_writes_the_svg_sheet_and_two_pngs(tmp_path, test_body_stage, c
     assert {p.name: p.read_bytes() for p in out.iterdir()} == first  # byte-identical
 
 
-@pytest.mark.parametrize("name", ["skirt", "bra", "shirt", "longsleeve"])
+@pytest.mark.parametrize("name", sorted(p.name for p in EXAMPLES.iterdir() if p.is_dir()))
 def test_export_then_import_keeps_every_stroke_within_0_01_cm(tmp_path, name):
     src = EXAMPLES / name / f"{name}.usda"
     svg = tmp_path / f"{name}.svg"

@@ -74,6 +74,7 @@ class EditSession:
         self._lock = threading.Lock()
         self._run: dict = {"state": "idle"}
         self._files: dict[str, Path] = {}
+        self._proc: subprocess.Popen | None = None
 
     # -- the sketch ---------------------------------------------------------------
     def sketch_json(self) -> dict:
@@ -193,9 +194,10 @@ class EditSession:
         proc = subprocess.Popen(
             cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, bufsize=1
         )
+        with self._lock:
+            self._proc = proc
         lines: list[str] = []
-        assert proc.stdout is not None
-        for line in proc.stdout:
+        for line in proc.stdout or ():
             lines.append(line.rstrip("\n"))
             with self._lock:
                 self._run["log"] = lines[-200:]
@@ -212,6 +214,7 @@ class EditSession:
             result["error"] = self._error_of(lines)
         with self._lock:
             self._run = result
+            self._proc = None
 
     def _error_of(self, lines: list[str]) -> dict:
         text = next((x for x in reversed(lines) if x.startswith("usdgarment: ")), "")
@@ -263,6 +266,15 @@ class EditSession:
             return self._files.get(name)
 
     def close(self) -> None:
+        """Stop a running ``process`` (the editor's own child) and remove the outputs."""
+        with self._lock:
+            proc = self._proc
+        if proc is not None and proc.poll() is None:
+            proc.terminate()
+            try:
+                proc.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                proc.kill()
         shutil.rmtree(self.workdir, ignore_errors=True)
 
 
