@@ -154,3 +154,16 @@ def test_curves_in_a_transformed_layer_flatten_within_0_05_cm(tmp_path):
     dist = np.linalg.norm(exact[:, None] - (A + tt[..., None] * AB), axis=2).min(axis=1)
     assert dist.max() <= 0.05
     assert len(P) < 200  # adaptive, not a fixed fine step
+
+
+def test_export_of_a_stroke_off_the_sheet_is_exit_2_naming_its_prim(tmp_path, capsys):
+    stage = tmp_path / "far.usda"
+    text = (EXAMPLES / "bra" / "bra.usda").read_text().replace("../../rigs", str(RIG.parent))
+    stage.write_text(text.replace("points = [(-13.126999", "points = [(-95", 1))
+    (sk,) = read_sketches(stage)
+    assert np.vstack([s.points for s in sk.strokes])[:, 0].min() < -90
+    out = tmp_path / "far.svg"
+    assert main(["export-svg", str(stage), "-o", str(out), "-q"]) == 2
+    err = capsys.readouterr().err
+    assert "far.usda" in err and "/Sketches/bra/" in err and "leaves the front view" in err
+    assert not out.exists()

@@ -132,7 +132,7 @@ def _check_in_view(drawing: Drawing, sheet: Sheet, file: str) -> None:
                 f"the stroke leaves the {s.side} view of the sheet (X within "
                 f"+-{sheet.x_half:g} cm, Y {sheet.y_lo:g}..{sheet.y_hi:g} cm)",
                 file=file,
-                prim=s.name,
+                prim=s.source or s.name,
             )
 
 

@@ -29,13 +29,17 @@ KIND_COLOURS = {"contour": "#000000", "seam": "#d91a1a", "dart": "#1a4de6"}
 
 @dataclass(frozen=True, eq=False)
 class DrawnStroke:
-    """One stroke: ``points`` (k,2) float64, world (X, Y) in cm, on the view ``side``."""
+    """One stroke: ``points`` (k,2) float64, world (X, Y) in cm, on the view ``side``.
+
+    ``source`` says where it came from, for messages (a prim path, an SVG ``#id``).
+    """
 
     name: str
     kind: str
     side: str
     points: NDArray[np.float64]
     pin: bool = False
+    source: str = ""
 
 
 @dataclass(frozen=True, eq=False)

@@ -56,7 +56,7 @@ def read_drawing_of_stage(path: str | Path, sketch: str | None = None) -> Drawin
         while name in used:
             name, k = f"{base}_{k}", k + 1
         used.add(name)
-        strokes.append(DrawnStroke(name, s.kind, s.side, np.asarray(s.points), s.pin))
+        strokes.append(DrawnStroke(name, s.kind, s.side, np.asarray(s.points), s.pin, s.prim))
     settings = {
         "fabric": chosen.fabric,
         "iterations": int(chosen.iterations),
