@@ -145,3 +145,22 @@ def test_no_strokes_and_bad_settings_are_input_errors():
         read_drawing(svg, file="t.svg", settings={"edgeLength": 0})
     with pytest.raises(InputError, match="well-formed"):
         read_drawing("<svg", file="t.svg")
+
+
+def test_illustrator_layers_are_groups_named_by_id_or_data_name():
+    meta = (
+        '<metadata><usdgarment:sheet x_half="60" y_lo="-10" y_hi="180" margin="10" '
+        'legend="30"/></metadata>'
+    )
+    svg = (
+        '<svg xmlns="http://www.w3.org/2000/svg" xmlns:usdgarment="urn:usdgarment:drawing:1">'
+        f'{meta}<g id="front_x5F_contour"><path id="o" d="{_square()}"/></g>'
+        '<g id="Layer_2" data-name="front seam"><path id="cut" d="M 660,800 V 1000"/></g>'
+        '<g id="sketchy"><path id="d1" d="M 700,800 V 900" stroke="#1a4de6"/></g></svg>'
+    )
+    d = read_drawing(svg, file="ai.svg")
+    assert [(s.name, s.kind, s.side) for s in d.strokes] == [
+        ("o", "contour", "front"),
+        ("cut", "seam", "front"),
+        ("d1", "dart", "front"),  # a plain group: kind from the colour, side from the view
+    ]

@@ -7,9 +7,11 @@ coordinates go through every enclosing ``transform``, curves are flattened to
 ``tolerance_cm`` (``svg_path.flatten_path``), and the page's millimetres map to the world
 by the sheet's rules (``sheet.Sheet``). A stroke's kind and side come from its layer
 (``front contour``, ``back seam``, ...; a layer named just ``front`` or ``seam`` gives
-one of the two), else its kind from its stroke colour (the legend's black, red, blue) and
-its side from the view holding it. Every problem is an ``InputError`` naming the SVG
-file and the element (``#id``) and saying what to change.
+one of the two; Inkscape layers by their label, other programs' groups by their
+``data-name`` or ``id`` when those hold only layer words), else its kind from its stroke
+colour (the legend's black, red, blue) and its side from the view holding it. Every
+problem is an ``InputError`` naming the SVG file and the element (``#id``) and saying
+what to change.
 """
 
 import re
@@ -219,8 +221,17 @@ def _check_settings(values: dict, file: str) -> dict:
 
 
 def _layer_words(el: ET.Element) -> tuple[str, list[str]]:
-    label = el.get(f"{{{INKSCAPE}}}label") or el.get("id") or ""
-    return label, re.findall(r"[a-z]+", label.lower())
+    label = el.get(f"{{{INKSCAPE}}}label") or el.get("data-name") or el.get("id") or ""
+    # Illustrator writes a layer "front contour" as id="front_x5F_contour" (_x5F_ is "_")
+    text = re.sub(r"_x[0-9A-Fa-f]{2}_", "_", label).lower()
+    return label, [_PLURAL.get(w, w) for w in re.findall(r"[a-z]+", text)]
+
+
+def _named_layer(el: ET.Element) -> bool:
+    """A plain ``<g>`` (Illustrator's and Krita's layers) named only in the layer words."""
+    _, words = _layer_words(el)
+    known = set(SIDES) | set(KINDS) | _TEMPLATE_WORDS | {"view"}
+    return bool(words) and all(w in known for w in words)
 
 
 def _element_name(el: ET.Element, counter: dict) -> str:
@@ -239,7 +250,7 @@ def _walk(el, M, side, kind, template, sheet, file, tol, found, counter) -> None
         Mc = M @ _transform(child, file, counter)
         if tag in ("g", "a", "switch"):
             s, k, t = side, kind, template
-            if child.get(f"{{{INKSCAPE}}}groupmode") == "layer":
+            if child.get(f"{{{INKSCAPE}}}groupmode") == "layer" or _named_layer(child):
                 s, k, t = _layer(child, side, kind, template, file)
             _walk(child, Mc, s, k, t, sheet, file, tol, found, counter)
             continue
@@ -271,7 +282,6 @@ def _transform(el, file, counter):
 
 def _layer(el, side, kind, template, file):
     label, words = _layer_words(el)
-    words = [_PLURAL.get(w, w) for w in words]
     sides = [w for w in words if w in SIDES]
     kinds = [w for w in words if w in KINDS]
     if template or any(w in _TEMPLATE_WORDS for w in words):
