@@ -167,3 +167,14 @@ def test_export_of_a_stroke_off_the_sheet_is_exit_2_naming_its_prim(tmp_path, ca
     err = capsys.readouterr().err
     assert "far.usda" in err and "/Sketches/bra/" in err and "leaves the front view" in err
     assert not out.exists()
+
+
+def test_import_never_overwrites_the_body_stage(tmp_path, test_body_stage, capsys):
+    body = tmp_path / "body.usda"
+    body.write_text(test_body_stage.read_text())
+    svg = tmp_path / "t.svg"
+    svg.write_text("<svg/>")
+    before = body.read_bytes()
+    assert main(["import-svg", str(svg), "--body", str(body), "-o", str(body), "-q"]) == 2
+    assert "body stage itself" in capsys.readouterr().err
+    assert body.read_bytes() == before

@@ -164,6 +164,12 @@ def import_svg(
             f"no body to draw over: pass --body STAGE (the output {out} does not exist yet)",
             file=str(svg),
         )
+    if body is not None and out.exists() and out.resolve() == Path(body).resolve():
+        raise InputError(
+            "the output is the body stage itself: a new sketch stage would replace it; to "
+            "add the sketch to that stage, leave out --body",
+            file=str(out),
+        )
     sheet = sheet_for_body(_body(body_stage).points)
     drawing = read_drawing(
         text, file=str(svg), sheet=sheet, name=name, settings=settings, tolerance_cm=tolerance_cm
