@@ -164,3 +164,13 @@ def test_illustrator_layers_are_groups_named_by_id_or_data_name():
         ("cut", "seam", "front"),
         ("d1", "dart", "front"),  # a plain group: kind from the colour, side from the view
     ]
+
+
+def test_hidden_layers_and_elements_are_left_out():
+    hidden = (
+        '</g><g id="H" inkscape:groupmode="layer" inkscape:label="front seam" '
+        'style="display:none"><path id="draft" d="M 600,850 h 20"/>'
+    )
+    body = f'<path id="o" d="{_square()}"/><path id="old" display="none" d="M 0,0 h 5"/>'
+    d = read_drawing(_svg_with(body + hidden), file="x.svg")
+    assert [s.name for s in d.strokes] == ["o"]

@@ -9,9 +9,9 @@ by the sheet's rules (``sheet.Sheet``). A stroke's kind and side come from its l
 (``front contour``, ``back seam``, ...; a layer named just ``front`` or ``seam`` gives
 one of the two; Inkscape layers by their label, other programs' groups by their
 ``data-name`` or ``id`` when those hold only layer words), else its kind from its stroke
-colour (the legend's black, red, blue) and its side from the view holding it. Every
-problem is an ``InputError`` naming the SVG file and the element (``#id``) and saying
-what to change.
+colour (the legend's black, red, blue) and its side from the view holding it. Hidden
+elements (``display:none``, a hidden layer) are left out. Every problem is an
+``InputError`` naming the SVG file and the element (``#id``) and saying what to change.
 """
 
 import re
@@ -247,6 +247,8 @@ def _walk(el, M, side, kind, template, sheet, file, tol, found, counter) -> None
         tag = _local(child.tag)
         if not tag or tag in _SKIP_TAGS or (child.tag.startswith("{") and SVG not in child.tag):
             continue
+        if _hidden(child):
+            continue  # not drawn (a hidden Inkscape layer): not part of the garment
         Mc = M @ _transform(child, file, counter)
         if tag in ("g", "a", "switch"):
             s, k, t = side, kind, template
@@ -269,6 +271,11 @@ def _walk(el, M, side, kind, template, sheet, file, tol, found, counter) -> None
         for k_sub, (P, closed) in enumerate(_polylines(child, tag, Mc, tol, file, ident)):
             sub = ident if k_sub == 0 else f"{ident}_{k_sub + 1}"
             found.append(_stroke(child, sub, P, closed, side, kind, sheet, file))
+
+
+def _hidden(el) -> bool:
+    style = (el.get("style") or "").replace(" ", "").lower()
+    return el.get("display") == "none" or "display:none" in style.split(";")
 
 
 def _transform(el, file, counter):
