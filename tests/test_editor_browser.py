@@ -188,7 +188,7 @@ def test_draw_move_delete_mirror_and_undo(editor):
     assert len(_strokes(driver)[0]["points"]) == n
 
 
-def test_a_bad_stroke_gets_its_message_next_to_it(editor):
+def test_a_bad_stroke_gets_its_message_next_to_it(editor, tmp_path):
     session, driver = editor
     _zoom_front(driver, session, (-40, 60), (40, 120))
     P = session.sheet.to_page(np.array([[-20.0, 105.0], [20.0, 105.0], [22.0, 70.0]]), "front")
@@ -201,6 +201,7 @@ def test_a_bad_stroke_gets_its_message_next_to_it(editor):
     # the note sits by the stroke (its left edge within the stroke's box, give or take)
     assert stroke["x"] - 20 <= note.rect["x"] <= stroke["x"] + stroke["width"] + 20
     assert read_sketches(session.stage) == []
+    driver.save_screenshot(str(tmp_path / "note.png"))  # to look at when it fails
 
 
 def test_draw_a_skirt_save_and_process(editor, tmp_path):
