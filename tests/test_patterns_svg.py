@@ -50,10 +50,13 @@ def test_seam_labels_name_the_joined_panel(tmp_path):
         pat = make_pattern(g, p, g.split_panel(p).V[:, :2], grain=[0.0, 1.0, 0.0])
         _, root = _write(tmp_path, pat)
         texts[pat.name] = [t.text for t in root.iter("{http://www.w3.org/2000/svg}text")]
-        # A notch 10 mm long (the seam allowance) at both ends of the seam.
+        # A notch 10 mm long (the seam allowance) at both ends of the 12 cm seam (shorter
+        # than 15 cm: no balance notch between), and one on each leg of the dart.
         notches = [_points(n) for n in root.findall("s:g[@id='notch']/s:polyline", NS)]
-        assert len(notches) == 2
-        assert [np.linalg.norm(n[1] - n[0]) for n in notches] == pytest.approx([10.0, 10.0])
+        assert len(notches) == (2 if pat.name == "left" else 4)
+        assert [np.linalg.norm(n[1] - n[0]) for n in notches] == pytest.approx(
+            [10.0] * len(notches)
+        )
     assert "seam side: sew to right (12.0 cm)" in texts["left"]
     assert "seam side: sew to left (12.0 cm)" in texts["right"]
     assert "dart dart_r" in texts["right"] and "GRAIN" in texts["right"]
@@ -111,8 +114,9 @@ def _inside(X, P):
 
 
 def test_seam_allowance_offset_on_random_star_polygons():
-    """The cut line is simple, holds the piece, and keeps the allowance everywhere (up to
-    the 10 degree chords of rounded corners) even around notches narrower than 2 d."""
+    """The cut line is simple, holds the piece, and keeps the allowance everywhere (corners
+    mitred or squared, never cut inside the allowance) even around notches narrower than 2 d,
+    with one allowance or one per edge."""
     from usdgarment.patterns._drawing import _area, _first_crossing, offset_polygon
 
     rng = np.random.default_rng(7)
@@ -122,10 +126,21 @@ def test_seam_allowance_offset_on_random_star_polygons():
         r = rng.uniform(3.0, 10.0, k)
         P = np.stack([r * np.cos(th), r * np.sin(th)], axis=1)
         d = float(rng.uniform(0.2, 2.0))
-        Q = offset_polygon(P, d)
-        assert _first_crossing(Q) is None and _area(Q) > _area(P)
-        assert _dist_to_polygon(Q, P).min() >= d * np.cos(np.radians(5.0)) - 1e-9
-        assert _inside(P * (1 - 1e-6), Q).all()
+        for dd in (d, rng.uniform(0.2, 2.0, k)):
+            Q = offset_polygon(P, dd)
+            assert _first_crossing(Q) is None and _area(Q) > _area(P)
+            assert _dist_to_polygon(Q, P).min() >= np.min(dd) - 1e-9
+            assert _inside(P * (1 - 1e-6), Q).all()
     # A square: the exact mitred square, 2 d larger.
     sq = np.array([[0.0, 0.0], [4.0, 0.0], [4.0, 4.0], [0.0, 4.0]])
     np.testing.assert_allclose(np.ptp(offset_polygon(sq, 1.0), axis=0), [6.0, 6.0])
+    # A hem of 3 cm on the bottom edge, 1 cm elsewhere: square corners, 4 points.
+    Q = offset_polygon(sq, [3.0, 1.0, 1.0, 1.0])
+    assert len(Q) == 4
+    np.testing.assert_allclose(Q.min(0), [-1.0, -3.0])
+    np.testing.assert_allclose(Q.max(0), [5.0, 5.0])
+    # A sharp spike is squared off at twice the allowance from its tip, not rounded.
+    spike = np.array([[0.0, 0.0], [10.0, 0.0], [0.0, 1.0]])
+    Q = offset_polygon(spike, 1.0)
+    # (a mitre would reach 1 / sin(2.9 deg) = 20 cm past the tip)
+    assert 10.0 + 1.0 < Q[:, 0].max() <= 10.0 + 2.5

@@ -35,6 +35,25 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--sketch", default=None, help="name or path of the GarmentSketch to use")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress on stderr")
     _folds_arguments(p)
+    g = p.add_argument_group("pattern files")
+    g.add_argument(
+        "--pieces",
+        choices=("pairs", "all"),
+        default=None,
+        help="pairs: mirror partners are one piece 'cut 2 (mirror)' (default); all: one "
+        "piece per panel",
+    )
+    g.add_argument("--hem", type=float, default=None, metavar="CM", help="hem allowance (3)")
+    g.add_argument(
+        "--paper", choices=("a4", "letter"), default=None, help="sheets of the PDF (a4)"
+    )
+    g.add_argument(
+        "--roll",
+        type=float,
+        default=None,
+        metavar="CM",
+        help="print the PDF as one long page for a plotter roll CM wide (e.g. 150)",
+    )
 
     p = sub.add_parser("inspect", help="what a stage holds: body, joints, poses, sketches")
     p.add_argument("input", type=Path)
@@ -118,6 +137,11 @@ def _run(args: argparse.Namespace) -> int:
             sketch=args.sketch,
             quiet=args.quiet,
             folds=_folds_options(args),
+            patterns={
+                k: getattr(args, k)
+                for k in ("pieces", "hem", "paper", "roll")
+                if getattr(args, k) is not None
+            },
         )
         return 0
     if args.command == "inspect":

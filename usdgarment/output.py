@@ -2,7 +2,8 @@
 
 ``garment.usda`` (surface with pattern UVs and panel subsets, pattern outlines, folds
 mesh, checker material), ``folds.usda`` (folds points per pose), ``scene.usda``
-(mannequin + garment + folds), ``patterns/<panel>.svg`` and ``patterns/all.pdf``,
+(mannequin + garment + folds), ``patterns/<panel>.svg``, ``patterns/all.pdf`` (the pieces
+nested on sheets or a roll) and ``patterns/garment.dxf`` (ASTM D6673 / AAMA),
 ``textures/checker.png`` and ``report.json``.
 """
 
@@ -18,11 +19,13 @@ from usdgarment.patterns import (
     Packing,
     Pattern,
     make_pattern,
+    make_pieces,
     pack,
     pattern_per_corner,
     st_per_corner,
     stretch_per_face,
     write_checker,
+    write_dxf,
     write_pdf,
     write_svg,
 )
@@ -31,6 +34,10 @@ from usdgarment.progress import Progress
 
 # Options of the posed folds that the command line sets (``--gravity``, ...).
 FOLDS_OPTIONS = ("gravity", "sleeve_push", "bend_spread", "exact_pass")
+
+# Options of the pattern files that the command line sets (``--pieces``, ``--hem``,
+# ``--paper``, ``--roll``) and their defaults.
+PATTERN_OPTIONS = {"pieces": "pairs", "hem": 3.0, "paper": "a4", "roll": None}
 
 # A fold vertex counts as penetrating when it is more than this inside the posed body.
 PENETRATION_TOLERANCE_CM = 0.3
@@ -82,11 +89,13 @@ def write_outputs(
     fabric: str | None = None,
     progress: Progress,
     folds: Mapping[str, object] | None = None,
+    patterns: Mapping[str, object] | None = None,
 ) -> dict:
     """Write every output file of ``result`` into ``outdir``; return the report dict.
 
     ``folds``: options of the posed folds (``FOLDS_OPTIONS``, see
-    :class:`usdgarment.dress.Dressing`); the defaults where absent.
+    :class:`usdgarment.dress.Dressing`); the defaults where absent. ``patterns``: options
+    of the pattern files (``PATTERN_OPTIONS``).
     """
     from usdgarment.usd.material import bind_checker_material
     from usdgarment.usd.write_garment import (
@@ -99,17 +108,18 @@ def write_outputs(
     )
 
     folds = dict(folds or {})
+    pattern_options = check_patterns(patterns or {})
     g = result.garment
     with progress.stage("patterns"):
         patterns, packing = patterns_of(result)
     # The printable files (mostly Python: the PDF's 50-odd tiles) are written on their own
     # thread while the folds are computed (mostly numpy, which lets go of the GIL).
     with ThreadPoolExecutor(1, thread_name_prefix="usdgarment-files") as files:
-        written = files.submit(_pattern_files, patterns, outdir)
+        written = files.submit(_pattern_files, patterns, outdir, result, fabric, pattern_options)
         with progress.stage("folds", f"{len(result.body.times)} poses"):
             folds_mesh, folds_points, pose_rows = _folds(result, patterns, packing, fabric, folds)
         with progress.stage("patterns", "files"):
-            written.result()
+            pattern_report = written.result()
     folds_times = result.body.times
 
     with progress.stage("write usd"):
@@ -169,6 +179,7 @@ def write_outputs(
             for p, name in enumerate(g.panel_names)
         ],
         "seams": seam_rows(result, patterns),
+        "patterns": pattern_report,
         "develop": [
             {
                 k: (round(v, 6) if isinstance(v, float) else v)
@@ -223,14 +234,89 @@ def settings_of(result: Result, fabric: str | None, folds: Mapping[str, object])
     }
 
 
-def _pattern_files(patterns: list[Pattern], outdir: Path) -> None:
-    """patterns/*.svg, patterns/all.pdf and textures/checker.png."""
+def check_patterns(options: Mapping[str, object]) -> dict:
+    """The pattern options in effect (``PATTERN_OPTIONS``); InputError for an unknown
+    option or a value the pattern writers refuse."""
+    from usdgarment.patterns import PAPERS
+
+    unknown = sorted(set(options) - set(PATTERN_OPTIONS))
+    if unknown:
+        raise InputError(f"unknown pattern option(s) {unknown}; known: {list(PATTERN_OPTIONS)}")
+    out = {
+        k: options.get(k, v) if options.get(k) is not None else v
+        for k, v in PATTERN_OPTIONS.items()
+    }
+    if out["pieces"] not in ("pairs", "all"):
+        raise InputError(f"--pieces must be 'pairs' or 'all', got {out['pieces']!r}")
+    hem = float(out["hem"])
+    if not (np.isfinite(hem) and 0.0 <= hem <= 20.0):
+        raise InputError(f"--hem must be in [0, 20] cm, got {out['hem']}")
+    out["hem"] = hem
+    if out["paper"] not in PAPERS:
+        raise InputError(f"--paper must be one of {sorted(PAPERS)}, got {out['paper']!r}")
+    if out["roll"] is not None:
+        roll = float(out["roll"])
+        if not (np.isfinite(roll) and 30.0 <= roll <= 500.0):
+            raise InputError(f"--roll must be a roll width in [30, 500] cm, got {out['roll']}")
+        out["roll"] = roll
+    return out
+
+
+def pieces_of(result: Result, patterns: list[Pattern], fabric: str | None, options: Mapping):
+    """The pieces to cut (``usdgarment.patterns.make_pieces``) labelled with the garment's
+    name, the body it was made for and the fabric."""
+    return make_pieces(
+        patterns,
+        pieces=str(options["pieces"]),
+        allowances={"hem": float(options["hem"])},
+        garment=result.sketch.name,
+        size=Path(result.body.file).stem,
+        fabric=fabric or result.sketch.fabric,
+    )
+
+
+def _pattern_files(
+    patterns: list[Pattern], outdir: Path, result: Result, fabric: str | None, options: Mapping
+) -> dict:
+    """patterns/*.svg, patterns/all.pdf, patterns/garment.dxf and textures/checker.png;
+    returns the report's "patterns" entry."""
+    import dataclasses
+
+    from usdgarment.patterns import edge_kinds
+
     (outdir / "patterns").mkdir()
-    for pt in patterns:
-        write_svg(pt, outdir / "patterns" / f"{pt.name}.svg")
-    write_pdf(patterns, outdir / "patterns" / "all.pdf")
+    pieces = pieces_of(result, patterns, fabric, options)
+    by_name = {pt.name: pt for pt in patterns}
+    for piece in pieces:
+        write_svg(piece, outdir / "patterns" / f"{piece.name}.svg")
+        for other in piece.panels[1:]:  # the mirror partner's file: the same piece
+            pt = by_name[other]
+            twin = dataclasses.replace(
+                piece, pattern=pt, kinds=edge_kinds(pt), panels=(other, piece.name)
+            )
+            write_svg(twin, outdir / "patterns" / f"{other}.svg")
+    sheets = write_pdf(
+        pieces, outdir / "patterns" / "all.pdf", paper=options["paper"], roll_cm=options["roll"]
+    )
+    write_dxf(pieces, outdir / "patterns" / "garment.dxf", style=result.sketch.name)
     (outdir / "textures").mkdir()
     write_checker(outdir / "textures" / "checker.png")
+    return {
+        "pieces": [
+            {
+                "name": pc.name,
+                "panels": list(pc.panels),
+                "quantity": pc.quantity,
+                "mirror": pc.mirror,
+                "borders": sorted(set(pc.kinds)),
+            }
+            for pc in pieces
+        ],
+        "paper": "roll" if options["roll"] is not None else options["paper"],
+        "roll_cm": options["roll"],
+        "sheets": sheets,
+        "hem_cm": options["hem"],
+    }
 
 
 def patterns_of(result: Result) -> tuple[list[Pattern], Packing]:

@@ -207,16 +207,20 @@ def process(
     sketch: str | None = None,
     quiet: bool = False,
     folds: Mapping[str, object] | None = None,
+    patterns: Mapping[str, object] | None = None,
 ) -> dict:
     """Run the whole job and write OUTDIR (see DESIGN.md); return the report.
 
-    ``folds``: options of the posed folds (``usdgarment.output.FOLDS_OPTIONS``), checked
-    before any work.
+    ``folds``: options of the posed folds (``usdgarment.output.FOLDS_OPTIONS``);
+    ``patterns``: options of the pattern files (``usdgarment.output.PATTERN_OPTIONS``);
+    both checked before any work.
     """
-    from usdgarment.output import check_folds, write_outputs
+    from usdgarment.output import check_folds, check_patterns, write_outputs
 
     folds = dict(folds or {})
     check_folds(folds)
+    patterns = dict(patterns or {})
+    check_patterns(patterns)
     progress = Progress(quiet=quiet)
     outdir = Path(outdir)
     if outdir.exists() and not outdir.is_dir():
@@ -228,7 +232,9 @@ def process(
     tmp = Path(tempfile.mkdtemp(prefix=f".{outdir.name}.tmp.", dir=outdir.parent))
     make_shareable(tmp)
     try:
-        report = write_outputs(result, tmp, fabric=fabric, progress=progress, folds=folds)
+        report = write_outputs(
+            result, tmp, fabric=fabric, progress=progress, folds=folds, patterns=patterns
+        )
         _atomic_replace(tmp, outdir)
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)

@@ -1,6 +1,6 @@
-"""Printable sewing patterns: every piece at 1:1, tiled on A4 sheets with overlap marks
-(paper Sec. 7: "print the corresponding 2D patterns"; Fig. 12: real garments sewn from
-them)."""
+"""Printable sewing patterns: the pieces at 1:1 nested together, tiled on A4 or US Letter
+sheets with overlap marks, or on one long page for a plotter roll (paper Sec. 7: "print
+the corresponding 2D patterns"; Fig. 12: real garments sewn from them)."""
 
 import logging
 import math
@@ -8,75 +8,163 @@ from collections.abc import Sequence
 from datetime import UTC, datetime
 from os import PathLike
 
+import numpy as np
+
 from usdgarment.patterns import _drawing
+from usdgarment.patterns.nesting import Marker, nest
 from usdgarment.patterns.pattern import Pattern
+from usdgarment.patterns.pieces import Piece, single_piece
 
 log = logging.getLogger(__name__)
 
-PAGE_W, PAGE_H = 210.0, 297.0  # A4 portrait, mm
 MARGIN = 10.0  # unprinted border of a sheet, mm
 OVERLAP = 15.0  # strip that two neighbouring sheets share, mm
-WIN_W, WIN_H = PAGE_W - 2 * MARGIN, PAGE_H - 2 * MARGIN
-STEP_W, STEP_H = WIN_W - OVERLAP, WIN_H - OVERLAP
 _FIXED_DATE = datetime(2000, 1, 1, tzinfo=UTC)
 _PT_PER_MM = 72.0 / 25.4
 _COLOURS = {"#000000": (0, 0, 0), "#404040": (64, 64, 64), "#b00000": (176, 0, 0)}
 
+PAPERS = {"a4": (210.0, 297.0), "letter": (215.9, 279.4)}  # portrait, mm
+GAP = 5.0  # between nested pieces, mm
 
-def sheet_grid(width_mm: float, height_mm: float) -> tuple[int, int]:
-    """(rows, columns) of A4 sheets that tile a drawing of the given size.
 
-    Sheet (r, c) shows the drawing window [c STEP_W, c STEP_W + WIN_W] x
-    [r STEP_H, r STEP_H + WIN_H] (mm), so neighbours share an OVERLAP-wide strip.
+def sheet_grid(width_mm: float, height_mm: float, paper: str = "a4") -> tuple[int, int]:
+    """(rows, columns) of sheets that tile a drawing of the given size.
+
+    Sheet (r, c) shows the drawing window [c step_w, c step_w + win_w] x
+    [r step_h, r step_h + win_h] (mm), the window being the page less ``MARGIN`` all
+    round and the step the window less ``OVERLAP``, so neighbours share an OVERLAP-wide
+    strip.
     """
-    cols = 1 if width_mm <= WIN_W else math.ceil((width_mm - WIN_W) / STEP_W - 1e-9) + 1
-    rows = 1 if height_mm <= WIN_H else math.ceil((height_mm - WIN_H) / STEP_H - 1e-9) + 1
+    win_w, win_h, step_w, step_h = _window(paper)
+    cols = 1 if width_mm <= win_w else math.ceil((width_mm - win_w) / step_w - 1e-9) + 1
+    rows = 1 if height_mm <= win_h else math.ceil((height_mm - win_h) / step_h - 1e-9) + 1
     return rows, cols
 
 
-def write_pdf(
-    patterns: Sequence[Pattern], path: str | PathLike, *, seam_allowance_cm: float = 1.0
-) -> int:
-    """Write all patterns at 1:1 on A4 portrait sheets to one PDF; return the page count.
+def _window(paper: str) -> tuple[float, float, float, float]:
+    if paper not in PAPERS:
+        raise ValueError(f"paper must be one of {sorted(PAPERS)}, got {paper!r}")
+    w, h = PAPERS[paper]
+    win_w, win_h = w - 2 * MARGIN, h - 2 * MARGIN
+    return win_w, win_h, win_w - OVERLAP, win_h - OVERLAP
 
-    Each piece is drawn as in ``write_svg`` (cut line, seam line, darts, seam labels,
-    grain arrow, 10 cm scale bar) and tiled on ``rows x columns`` sheets (``sheet_grid``)
-    that overlap by 15 mm. Every sheet has a frame (trim line), its label (row letter and
-    column number, e.g. "B3", with the piece name and grid size) in the top margin, a
-    50 mm check ruler in the bottom margin, and circled cross alignment marks in every
-    strip it shares with a neighbour, each marked with the two sheets it joins: trim a
-    sheet's left and top margins along the frame and lay it on its neighbours so the marks
-    coincide. The file is deterministic (fixed creation date, ID derived from the content).
+
+def nested_layout(
+    pieces: Sequence[Pattern | Piece], width_mm: float
+) -> tuple[list[_drawing.Drawing], Marker]:
+    """Every piece drawn (``write_svg``'s lines and labels, no scale bar) and nested on a
+    strip ``width_mm`` wide (``usdgarment.patterns.nesting.nest``); the drawings moved to
+    their places on the strip."""
+    drawings = [_drawing.layout(p, scale_bar=False, margin_cm=0.3) for p in pieces]
+    marker = nest([[d.width, d.height] for d in drawings], width_mm, GAP)
+    return [d.moved(*marker.corners[i]) for i, d in enumerate(drawings)], marker
+
+
+def used_sheets(
+    drawings: Sequence[_drawing.Drawing], rows: int, cols: int, paper: str = "a4"
+) -> list[tuple[int, int]]:
+    """The (row, column) of every sheet of the grid that some piece's cut line reaches."""
+    import shapely
+
+    win_w, win_h, step_w, step_h = _window(paper)
+    shapes = [shapely.Polygon(d.cut_line()) for d in drawings]
+    out = []
+    for r in range(rows):
+        for c in range(cols):
+            box = shapely.box(c * step_w, r * step_h, c * step_w + win_w, r * step_h + win_h)
+            if any(box.intersects(s) for s in shapes):
+                out.append((r, c))
+    return out
+
+
+def write_pdf(
+    patterns: Sequence[Pattern | Piece],
+    path: str | PathLike,
+    *,
+    seam_allowance_cm: float | None = None,
+    paper: str = "a4",
+    roll_cm: float | None = None,
+) -> int:
+    """Write all pieces at 1:1, nested together, to one PDF; return the page count.
+
+    Each piece is drawn as in ``write_svg`` (cut line, seam line, darts, notches, drill
+    holes, labels, grain arrow) and the pieces are nested on one marker
+    (``nested_layout``). With ``roll_cm`` the marker is the width of a plotter roll and
+    the file one long page of that width. Otherwise the marker is tiled on ``paper`` (A4
+    or US Letter, portrait) sheets that overlap by 15 mm: the marker's width is the
+    number of sheet columns (1 to 8) that needs the fewest sheets, and sheets that no
+    piece reaches are left out. Every sheet has a frame (trim line), its label (row letter
+    and column number, e.g. "B3") in the top margin, a 50 mm check ruler in the bottom
+    margin, and circled cross alignment marks in every strip it shares with a neighbour,
+    each marked with the two sheets it joins: trim a sheet's left and top margins along
+    the frame and lay it on its neighbours so the marks coincide. The file is
+    deterministic (fixed creation date, ID derived from the content).
 
     Parameters
     ----------
-    patterns : the pieces, one or more.
+    patterns : the pieces (``Piece``, or bare ``Pattern`` drawn with
+        ``seam_allowance_cm``, 1 cm by default), one or more.
     path : output file.
-    seam_allowance_cm : as in ``write_svg``.
+    seam_allowance_cm : for bare patterns, as in ``write_svg``.
+    paper : "a4" or "letter".
+    roll_cm : width of a plotter roll in cm (one long page), or None for sheets.
     """
     from fpdf import FPDF
 
     if len(patterns) == 0:
         raise ValueError("patterns is empty")
-    pdf = FPDF(orientation="P", unit="mm", format="A4")
+    win_w, win_h, step_w, step_h = _window(paper)
+    items = [
+        p
+        if isinstance(p, Piece)
+        else single_piece(p, 1.0 if seam_allowance_cm is None else float(seam_allowance_cm))
+        for p in patterns
+    ]
+    title = items[0].garment or items[0].name
+    if roll_cm is not None:
+        roll = float(roll_cm) * 10.0
+        if not (np.isfinite(roll) and roll >= 300.0):
+            raise ValueError(f"roll_cm must be at least 30 cm, got {roll_cm}")
+        drawings, marker = nested_layout(items, roll - 2 * MARGIN)
+        height = marker.length + 2 * MARGIN
+        pdf = _document(FPDF, (roll, height))
+        pdf.add_page()
+        _roll(pdf, drawings, roll, height, title)
+        pdf.output(str(path))
+        log.info("wrote %s (one %.0f x %.0f mm page)", path, roll, height)
+        return 1
+    widest = max(_drawing.layout(p, scale_bar=False, margin_cm=0.3).width for p in items)
+    best = None
+    for cols in range(1, 9):
+        width = win_w + (cols - 1) * step_w
+        if width < widest + 2 * GAP:
+            continue
+        drawings, marker = nested_layout(items, width)
+        rows = sheet_grid(width, marker.length, paper)[0]
+        used = used_sheets(drawings, rows, cols, paper)
+        if best is None or len(used) < len(best[3]):
+            best = (drawings, rows, cols, used)
+    if best is None:
+        raise ValueError(f"a piece {widest:.0f} mm wide is wider than 8 sheet columns")
+    drawings, rows, cols, used = best
+    pdf = _document(FPDF, paper.upper() if paper == "a4" else "Letter")
+    marks = _marks(rows, cols, step_w, step_h, win_w, win_h)
+    for r, c in used:
+        pdf.add_page()
+        _sheet(pdf, drawings, r, c, rows, cols, marks, paper, title, len(used))
+    pdf.output(str(path))
+    log.info("wrote %s (%d sheets, %d x %d grid)", path, len(used), rows, cols)
+    return len(used)
+
+
+def _document(FPDF, format):
+    pdf = FPDF(orientation="P", unit="mm", format=format)
     pdf.set_creation_date(_FIXED_DATE)
     pdf.set_auto_page_break(False)
     pdf.set_margins(0, 0, 0)
     pdf.set_title("usdgarment sewing patterns")
     pdf.set_creator("usdgarment")
-    pages = 0
-    for pattern in patterns:
-        d = _drawing.layout(pattern, float(seam_allowance_cm))
-        rows, cols = sheet_grid(d.width, d.height)
-        marks = _marks(rows, cols)
-        for r in range(rows):
-            for c in range(cols):
-                pdf.add_page()
-                pages += 1
-                _sheet(pdf, d, r, c, rows, cols, marks)
-    pdf.output(str(path))
-    log.info("wrote %s (%d pages)", path, pages)
-    return pages
+    return pdf
 
 
 def _label(r: int, c: int) -> str:
@@ -88,19 +176,19 @@ def _label(r: int, c: int) -> str:
     return f"{row}{c + 1}"
 
 
-def _marks(rows: int, cols: int) -> list[tuple[float, float, str]]:
+def _marks(rows: int, cols: int, step_w, step_h, win_w, win_h) -> list:
     """Alignment marks (x, y in drawing mm, label) in the strips neighbours share."""
     out = []
     for r in range(rows):
         for c in range(cols - 1):
-            x = (c + 1) * STEP_W + OVERLAP / 2
+            x = (c + 1) * step_w + OVERLAP / 2
             for f in (0.25, 0.75):
-                out.append((x, r * STEP_H + f * WIN_H, f"{_label(r, c)}|{_label(r, c + 1)}"))
+                out.append((x, r * step_h + f * win_h, f"{_label(r, c)}|{_label(r, c + 1)}"))
     for r in range(rows - 1):
         for c in range(cols):
-            y = (r + 1) * STEP_H + OVERLAP / 2
+            y = (r + 1) * step_h + OVERLAP / 2
             for f in (0.25, 0.75):
-                out.append((c * STEP_W + f * WIN_W, y, f"{_label(r, c)}/{_label(r + 1, c)}"))
+                out.append((c * step_w + f * win_w, y, f"{_label(r, c)}/{_label(r + 1, c)}"))
     return out
 
 
@@ -114,31 +202,70 @@ def _style(pdf, style: str) -> None:
         pdf.set_dash_pattern()
 
 
-def _text(pdf, x: float, y: float, size_mm: float, text: str, angle: float = 0.0) -> None:
-    """Text centred on (x, y) mm."""
+def _text(
+    pdf, x: float, y: float, size_mm: float, text: str, angle: float = 0.0, anchor="middle"
+) -> None:
+    """Text centred on (x, y) mm (``anchor`` "middle") or starting there ("start")."""
     pdf.set_font("Helvetica", size=size_mm * _PT_PER_MM)
-    w = pdf.get_string_width(text)
+    w = pdf.get_string_width(text) if anchor == "middle" else 0.0
     with pdf.rotation(angle, x, y):
         pdf.text(x - w / 2, y + 0.35 * size_mm, text)
 
 
-def _sheet(pdf, d, r: int, c: int, rows: int, cols: int, marks) -> None:
-    ox, oy = c * STEP_W - MARGIN, r * STEP_H - MARGIN  # page = drawing - (ox, oy)
-    with pdf.rect_clip(MARGIN, MARGIN, WIN_W, WIN_H):
+def _draw(pdf, drawings, ox: float, oy: float) -> None:
+    """The drawings, shifted so that drawing point (ox, oy) is the page's origin."""
+    for d in drawings:
         for p in d.paths:
             _style(pdf, p.style)
             pts = [(float(x - ox), float(y - oy)) for x, y in p.points]
             pdf.polyline(pts, polygon=p.closed)
         pdf.set_text_color(0, 0, 0)
         for t in d.texts:
-            _text(pdf, t.x - ox, t.y - oy, t.size, t.text, t.angle)
+            _text(pdf, t.x - ox, t.y - oy, t.size, t.text, t.angle, t.anchor)
+
+
+def _ruler(pdf, x: float, y: float) -> None:
+    """A 50 mm check ruler from (x, y) with cm ticks."""
+    pdf.set_dash_pattern()
+    pdf.set_draw_color(0, 0, 0)
+    pdf.set_line_width(0.2)
+    pdf.line(x, y, x + 50.0, y)
+    for k in range(6):
+        pdf.line(x + 10.0 * k, y - 1.5, x + 10.0 * k, y)
+    pdf.set_font("Helvetica", size=2.5 * _PT_PER_MM)
+    pdf.text(x + 53.0, y + 0.8, "50 mm: check this ruler before cutting")
+
+
+def _roll(pdf, drawings, width: float, height: float, title: str) -> None:
+    """One long page: the marker inside a MARGIN border, a title and a ruler."""
+    _draw(pdf, drawings, -MARGIN, -MARGIN)
+    pdf.set_dash_pattern()
+    pdf.set_draw_color(0, 0, 0)
+    pdf.set_line_width(0.2)
+    pdf.rect(MARGIN, MARGIN, width - 2 * MARGIN, height - 2 * MARGIN)
+    pdf.set_font("Helvetica", size=3.0 * _PT_PER_MM)
+    pdf.text(
+        MARGIN,
+        MARGIN - 3.0,
+        f"{title}  -  plotter roll {width / 10:.0f} cm wide, {height / 10:.1f} cm long  -  "
+        "print at 100 % / actual size, no scaling",
+    )
+    _ruler(pdf, MARGIN, height - MARGIN + 4.0)
+
+
+def _sheet(pdf, drawings, r: int, c: int, rows: int, cols: int, marks, paper, title, n) -> None:
+    page_w, page_h = PAPERS[paper]
+    win_w, win_h, step_w, step_h = _window(paper)
+    ox, oy = c * step_w - MARGIN, r * step_h - MARGIN  # page = drawing - (ox, oy)
+    with pdf.rect_clip(MARGIN, MARGIN, win_w, win_h):
+        _draw(pdf, drawings, ox, oy)
         pdf.set_dash_pattern()
         pdf.set_line_width(0.25)
         pdf.set_draw_color(0, 0, 160)
         pdf.set_text_color(0, 0, 160)
         for x, y, lab in marks:
             px, py = x - ox, y - oy
-            if not (0 <= px <= PAGE_W and 0 <= py <= PAGE_H):
+            if not (0 <= px <= page_w and 0 <= py <= page_h):
                 continue
             pdf.circle(x=px, y=py, radius=3.0)
             pdf.line(px - 5, py, px + 5, py)
@@ -148,30 +275,25 @@ def _sheet(pdf, d, r: int, c: int, rows: int, cols: int, marks) -> None:
         pdf.set_dash_pattern(dash=1.0, gap=1.5)
         pdf.set_draw_color(120, 120, 120)
         if c + 1 < cols:
-            pdf.line(MARGIN + STEP_W, MARGIN, MARGIN + STEP_W, PAGE_H - MARGIN)
+            pdf.line(MARGIN + step_w, MARGIN, MARGIN + step_w, page_h - MARGIN)
         if r + 1 < rows:
-            pdf.line(MARGIN, MARGIN + STEP_H, PAGE_W - MARGIN, MARGIN + STEP_H)
+            pdf.line(MARGIN, MARGIN + step_h, page_w - MARGIN, MARGIN + step_h)
         if c > 0:
-            pdf.line(MARGIN + OVERLAP, MARGIN, MARGIN + OVERLAP, PAGE_H - MARGIN)
+            pdf.line(MARGIN + OVERLAP, MARGIN, MARGIN + OVERLAP, page_h - MARGIN)
         if r > 0:
-            pdf.line(MARGIN, MARGIN + OVERLAP, PAGE_W - MARGIN, MARGIN + OVERLAP)
+            pdf.line(MARGIN, MARGIN + OVERLAP, page_w - MARGIN, MARGIN + OVERLAP)
     pdf.set_dash_pattern()
     pdf.set_draw_color(0, 0, 0)
     pdf.set_text_color(0, 0, 0)
     pdf.set_line_width(0.2)
-    pdf.rect(MARGIN, MARGIN, WIN_W, WIN_H)
+    pdf.rect(MARGIN, MARGIN, win_w, win_h)
     head = (
-        f"{d.name}  -  sheet {_label(r, c)}  (rows A-{_label(rows - 1, 0)[:-1]}, "
-        f"columns 1-{cols})  -  print at 100 % / actual size, no scaling"
+        f"{title}  -  sheet {_label(r, c)}  (rows A-{_label(rows - 1, 0)[:-1]}, "
+        f"columns 1-{cols}; {n} sheets, empty ones left out)  -  print at 100 % / "
+        "actual size, no scaling"
     )
     pdf.set_font("Helvetica", size=3.0 * _PT_PER_MM)
     pdf.text(MARGIN, MARGIN - 3.0, head)
     pdf.set_font("Helvetica", style="B", size=5.0 * _PT_PER_MM)
-    pdf.text(PAGE_W - MARGIN - pdf.get_string_width(_label(r, c)), MARGIN - 2.5, _label(r, c))
-    # 50 mm check ruler in the bottom margin.
-    y = PAGE_H - MARGIN + 4.0
-    pdf.line(MARGIN, y, MARGIN + 50.0, y)
-    for k in range(6):
-        pdf.line(MARGIN + 10.0 * k, y - 1.5, MARGIN + 10.0 * k, y)
-    pdf.set_font("Helvetica", size=2.5 * _PT_PER_MM)
-    pdf.text(MARGIN + 53.0, y + 0.8, "50 mm: check this ruler before cutting")
+    pdf.text(page_w - MARGIN - pdf.get_string_width(_label(r, c)), MARGIN - 2.5, _label(r, c))
+    _ruler(pdf, MARGIN, page_h - MARGIN + 4.0)

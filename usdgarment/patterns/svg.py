@@ -8,12 +8,15 @@ from xml.sax.saxutils import escape
 
 from usdgarment.patterns import _drawing
 from usdgarment.patterns.pattern import Pattern
+from usdgarment.patterns.pieces import Piece
 
 log = logging.getLogger(__name__)
 
 
-def write_svg(pattern: Pattern, path: str | PathLike, *, seam_allowance_cm: float = 1.0) -> None:
-    """Write ``pattern`` as an SVG drawing at true size.
+def write_svg(
+    pattern: Pattern | Piece, path: str | PathLike, *, seam_allowance_cm: float | None = None
+) -> None:
+    """Write a pattern or a piece as an SVG drawing at true size.
 
     The document's ``width``/``height`` are in mm and its ``viewBox`` matches them, so one
     user unit is 1 mm. It holds the cut line (the sewing outline offset outward by
@@ -27,16 +30,18 @@ def write_svg(pattern: Pattern, path: str | PathLike, *, seam_allowance_cm: floa
 
     Parameters
     ----------
-    pattern : the pattern (UV in cm).
+    pattern : the pattern (UV in cm), drawn as one piece "cut 1", or a ``Piece`` (its
+        allowances and label).
     path : output file.
-    seam_allowance_cm : width of the seam allowance in cm (0: cut on the seam line).
+    seam_allowance_cm : for a bare pattern, the allowance of every border in cm (0: cut
+        on the seam line; 1 when None). Must be None for a ``Piece``.
     """
-    d = _drawing.layout(pattern, float(seam_allowance_cm))
+    d = _drawing.layout(pattern, seam_allowance_cm)
     out = [
         '<?xml version="1.0" encoding="UTF-8"?>',
         f'<svg xmlns="http://www.w3.org/2000/svg" version="1.1" width="{d.width:.3f}mm" '
         f'height="{d.height:.3f}mm" viewBox="0 0 {d.width:.3f} {d.height:.3f}">',
-        f"<title>{escape(pattern.name)}: sewing pattern at 1:1, units mm</title>",
+        f"<title>{escape(d.name)}: sewing pattern at 1:1, units mm</title>",
     ]
     groups: dict[str, list[str]] = {}
     for p in d.paths:
@@ -67,8 +72,9 @@ def write_svg(pattern: Pattern, path: str | PathLike, *, seam_allowance_cm: floa
     )
     for t in d.texts:
         rot = f' transform="rotate({-t.angle:.3f} {t.x:.3f} {t.y:.3f})"' if t.angle else ""
+        anchor = "" if t.anchor == "middle" else f' text-anchor="{t.anchor}"'
         out.append(
-            f'<text x="{t.x:.3f}" y="{t.y:.3f}" font-size="{t.size:.3f}"{rot}>'
+            f'<text x="{t.x:.3f}" y="{t.y:.3f}" font-size="{t.size:.3f}"{anchor}{rot}>'
             f"{escape(t.text)}</text>"
         )
     out += ["</g>", "</svg>", ""]
