@@ -288,6 +288,11 @@ def _pattern_files(
     pieces = pieces_of(result, patterns, fabric, options)
     by_name = {pt.name: pt for pt in patterns}
     for piece in pieces:
+        if piece.on_fold:  # the panel's file shows the whole pattern and the fold line
+            whole = by_name[piece.name]
+            piece = dataclasses.replace(
+                piece, pattern=whole, kinds=edge_kinds(whole), on_fold=False
+            )
         write_svg(piece, outdir / "patterns" / f"{piece.name}.svg")
         for other in piece.panels[1:]:  # the mirror partner's file: the same piece
             pt = by_name[other]
@@ -308,6 +313,7 @@ def _pattern_files(
                 "panels": list(pc.panels),
                 "quantity": pc.quantity,
                 "mirror": pc.mirror,
+                "on_fold": pc.on_fold,
                 "borders": sorted(set(pc.kinds)),
             }
             for pc in pieces

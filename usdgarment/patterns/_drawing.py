@@ -24,6 +24,7 @@ STYLES = {
     "cut": (0.5, None, "#000000"),
     "seam": (0.3, (4.0, 2.0), "#404040"),
     "dart": (0.3, (1.5, 1.0), "#b00000"),
+    "fold": (0.5, (10.0, 2.0), "#0000b0"),
     "grain": (0.35, None, "#000000"),
     "scale": (0.3, None, "#000000"),
     "notch": (0.3, None, "#000000"),
@@ -136,6 +137,8 @@ def layout(
     for seg in pattern.segments:
         if seg.kind == "dart":
             d.paths.append(Path(page(pattern.UV[seg.vertices]), False, "dart"))
+    if piece.fold is not None:
+        d.paths.append(Path(page(piece.fold), False, "fold"))
     _seam_labels(d, piece, page)
     _notches(d, piece, page)
     _drills(d, pattern, page)
@@ -304,11 +307,21 @@ def _seam_labels(d: Drawing, piece: Piece, page) -> None:
     its name."""
     pattern = piece.pattern
     legs: dict[str, dict[int, NDArray]] = {}
+    if piece.fold is not None:
+        t = piece.fold[1] - piece.fold[0]
+        t = t / np.linalg.norm(t)
+        inward = np.array([-t[1], t[0]])
+        if not piece.on_fold:  # the line crosses the piece: write beside it
+            inward = inward * 0.0
+        at = 0.5 * (piece.fold[0] + piece.fold[1]) + 1.5 * inward
+        text = "CUT ON FOLD" if piece.on_fold else "fold line: may be cut on the fold"
+        x, y = page(at)[0]
+        d.texts.append(Text(float(x), float(y), 5.0, _upright(t), text))
     for seg, kind in zip(pattern.segments, piece.kinds, strict=True):
         if seg.kind == "dart":
             legs.setdefault(seg.name, {})[seg.leg] = seg.vertices
             continue
-        if kind == "edge":
+        if kind in ("edge", "fold"):
             continue
         got = _along(pattern.UV[seg.vertices])
         if got is None:
@@ -380,7 +393,11 @@ def label_lines(piece: Piece) -> list[str]:
     if piece.fabric:
         lines.append(f"fabric: {piece.fabric}")
     lines.append(piece.cut_text)
-    allow = sorted({f"{k} {piece.allowances[k]:.1f}" for k in piece.kinds if k != "dart"})
+    if len(piece.panels) > 1:
+        lines.append(f"the same piece as {', '.join(piece.panels[1:])} (its mirror image)")
+    allow = sorted(
+        {f"{k} {piece.allowances[k]:.1f}" for k in piece.kinds if k not in ("dart", "fold")}
+    )
     lines.append(f"allowances (cm): {', '.join(allow)}")
     lines.append(f"area {piece.pattern.area:.1f} cm2 - grain along the arrow")
     return lines

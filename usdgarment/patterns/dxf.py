@@ -3,7 +3,8 @@ pattern CAD (paper Sec. 7: the patterns printed and sewn, Fig. 12).
 
 One DXF R12 file (the AAMA subset: BLOCKS of POLYLINE, LINE, POINT and TEXT, one block per
 piece, inserted in the model space), millimetres (``UNITS: METRIC``), the AAMA layer
-numbers: 1 the boundary (cut line), 4 the notches, 7 the grain line, 8 the internal lines
+numbers: 1 the boundary (cut line), 4 the notches, 6 the mirror line of a piece
+cut on the fold, 7 the grain line, 8 the internal lines
 (sewing line, dart legs), 13 the drill holes, 15 the annotation text (``Piece Name:``,
 ``Quantity:``, ``Size:``, ``Style Name:``, ``Material:``).
 """
@@ -24,6 +25,7 @@ log = logging.getLogger(__name__)
 
 LAYER_BOUNDARY = "1"
 LAYER_NOTCH = "4"
+LAYER_MIRROR = "6"
 LAYER_GRAIN = "7"
 LAYER_INTERNAL = "8"
 LAYER_DRILL = "13"
@@ -91,7 +93,8 @@ def _document(ezdxf, pieces: Sequence[Piece], style: str) -> str:
     # R12 has no $INSUNITS (ezdxf.new would warn): metric by $MEASUREMENT and "UNITS:".
     doc = Drawing.new("R12")
     doc.header["$MEASUREMENT"] = 1
-    for name in (LAYER_BOUNDARY, LAYER_NOTCH, LAYER_GRAIN, LAYER_INTERNAL, LAYER_DRILL):
+    layers = (LAYER_BOUNDARY, LAYER_NOTCH, LAYER_MIRROR, LAYER_GRAIN, LAYER_INTERNAL, LAYER_DRILL)
+    for name in layers:
         doc.layers.add(name)
     doc.layers.add(LAYER_TEXT)
     msp = doc.modelspace()
@@ -124,9 +127,10 @@ def _document(ezdxf, pieces: Sequence[Piece], style: str) -> str:
                 block.add_polyline2d(
                     up(p.points), close=p.closed, dxfattribs={"layer": _LAYER_OF_STYLE[p.style]}
                 )
-            elif p.style == "notch":
+            elif p.style in ("notch", "fold"):
                 a, b = up(p.points)
-                block.add_line(a, b, dxfattribs={"layer": LAYER_NOTCH})
+                layer = LAYER_NOTCH if p.style == "notch" else LAYER_MIRROR
+                block.add_line(a, b, dxfattribs={"layer": layer})
         g0, g1 = up(d.grain)
         block.add_line(g0, g1, dxfattribs={"layer": LAYER_GRAIN})
         for c in d.drills:

@@ -63,7 +63,13 @@ def nested_layout(
 def used_sheets(
     drawings: Sequence[_drawing.Drawing], rows: int, cols: int, paper: str = "a4"
 ) -> list[tuple[int, int]]:
-    """The (row, column) of every sheet of the grid that some piece's cut line reaches."""
+    """The (row, column) of every sheet of the grid needed to print the pieces.
+
+    Sheet (r, c) owns the cell [c step_w, (c+1) step_w] x [r step_h, (r+1) step_h] of the
+    drawing (the last column and row: up to the window's far edge); the cells cover the
+    drawing once, so a sheet whose cell no piece reaches is left out, even if a piece
+    shows in the strip it shares with a neighbour (that neighbour prints it).
+    """
     import shapely
 
     win_w, win_h, step_w, step_h = _window(paper)
@@ -71,7 +77,9 @@ def used_sheets(
     out = []
     for r in range(rows):
         for c in range(cols):
-            box = shapely.box(c * step_w, r * step_h, c * step_w + win_w, r * step_h + win_h)
+            x1 = c * step_w + (win_w if c == cols - 1 else step_w)
+            y1 = r * step_h + (win_h if r == rows - 1 else step_h)
+            box = shapely.box(c * step_w, r * step_h, x1, y1)
             if any(box.intersects(s) for s in shapes):
                 out.append((r, c))
     return out

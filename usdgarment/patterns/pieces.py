@@ -3,10 +3,11 @@ Sec. 4.4 and Sec. 7, the patterns printed and sewn into real garments, Fig. 12).
 
 A cutting room cuts one piece per pattern, not one per panel: the left and right halves of
 a mirror-symmetric garment (``usdgarment.sketch.mirror``) are one pattern cut twice from
-fabric folded face to face, "cut 2 (mirror)". ``make_pieces`` finds those partners from
-the panels' 3D shapes (one is the other mirrored through x = 0), classifies every free
-border by where it lies on the garment (``edge_kinds``) and gives each border its seam
-allowance by kind.
+fabric folded face to face, "cut 2 (mirror)", and a panel that is its own mirror image
+about a straight line of its pattern is drawn as the half on one side of that line and
+cut "on the fold" (``fold_half``). ``make_pieces`` finds those partners and folds from the
+panels' 3D shapes (x -> -x), classifies every free border by where it lies on the garment
+(``edge_kinds``) and gives each border its seam allowance by kind.
 """
 
 from collections.abc import Mapping, Sequence
@@ -16,12 +17,13 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial import cKDTree
 
-from usdgarment.patterns.pattern import Pattern
+from usdgarment.patterns.pattern import Pattern, Segment, _border_loops, _start_at_change
 
 # Border kinds and their default seam allowance (cm): seams, darts and every free border
 # 1 cm except hems (3 cm, the usual turned-up hem of a skirt or trouser leg).
-EDGE_KINDS = ("seam", "dart", "hem", "cuff", "neckline", "waist", "edge")
+EDGE_KINDS = ("seam", "dart", "hem", "cuff", "neckline", "waist", "edge", "fold")
 DEFAULT_ALLOWANCES = {
+    "fold": 0.0,
     "seam": 1.0,
     "dart": 1.0,
     "hem": 3.0,
@@ -31,6 +33,9 @@ DEFAULT_ALLOWANCES = {
     "edge": 1.0,
 }
 MIRROR_TOLERANCE_CM = 1.0
+# The fold line's largest distance from its chord: the flattening of a mirror-symmetric
+# panel leaves its line of symmetry straight to about a millimetre.
+FOLD_STRAIGHTNESS_CM = 0.25
 MIRROR_AREA_TOLERANCE = 0.02
 
 
@@ -48,6 +53,10 @@ class Piece:
     allowances : seam allowance (cm) per border kind.
     garment, size, fabric : label texts (the garment's name, the body it was made for,
         the fabric).
+    fold : (2,2) cm, the ends of the fold line in the pattern's coordinates, or None.
+    on_fold : whether ``pattern`` is the half of the panel cut on the fold (its border
+        along ``fold`` is the fold, kind "fold"); False with a ``fold`` when the whole
+        panel is drawn with the line it may be folded on.
     """
 
     pattern: Pattern
@@ -59,6 +68,8 @@ class Piece:
     garment: str = ""
     size: str = ""
     fabric: str = ""
+    fold: NDArray[np.float64] | None = None
+    on_fold: bool = False
 
     @property
     def name(self) -> str:
@@ -66,7 +77,11 @@ class Piece:
 
     @property
     def cut_text(self) -> str:
-        """ "cut 1" or "cut 2 (mirror)"."""
+        """The cut count: cut 1, cut 2 (mirror), cut 1 on fold or cut 1 (or on fold)."""
+        if self.on_fold:
+            return f"cut {self.quantity} on fold"
+        if self.fold is not None:
+            return f"cut {self.quantity} (or on fold)"
         return f"cut {self.quantity}" + (" (mirror)" if self.mirror else "")
 
     def edge_allowances(self) -> NDArray[np.float64]:
@@ -98,7 +113,7 @@ def edge_kinds(pattern: Pattern, *, top: str | None = None) -> tuple[str, ...]:
     and the highest the neckline when the panel is sewn to a sleeve, else the waist (or
     ``top`` when given). Other free borders are "edge".
     """
-    kinds = [s.kind if s.kind in ("seam", "dart") else "edge" for s in pattern.segments]
+    kinds = [s.kind if s.kind in ("seam", "dart", "fold") else "edge" for s in pattern.segments]
     free = [i for i, s in enumerate(pattern.segments) if s.kind == "cut" and s.loop == 0]
     if not free:
         return tuple(kinds)
@@ -159,7 +174,9 @@ def make_pieces(
     ----------
     patterns : one per panel, in panel order.
     pieces : "pairs": a panel whose mirror partner (``mirror_partner``) comes later is one
-        piece "cut 2 (mirror)" and the partner is left out; "all": one piece per panel.
+        piece "cut 2 (mirror)" and the partner is left out, and a panel symmetric about a
+        straight line (``fold_half``) is its half "cut 1 on fold"; "all": one whole piece
+        per panel.
     allowances : seam allowance (cm) per border kind (``DEFAULT_ALLOWANCES`` for the rest).
     garment, size, fabric : label texts.
 
@@ -189,20 +206,118 @@ def make_pieces(
         if partner is not None:
             taken.add(partner)
             names = (pt.name, patterns[partner].name)
+        half = fold_half(pt) if pieces == "pairs" and partner is None else None
+        shown = pt if half is None else half[0]
         out.append(
             Piece(
-                pattern=pt,
+                pattern=shown,
                 quantity=2 if partner is not None else 1,
                 mirror=partner is not None,
                 panels=names,
-                kinds=edge_kinds(pt),
+                kinds=edge_kinds(shown),
                 allowances=allow,
                 garment=garment,
                 size=size,
                 fabric=fabric,
+                fold=None if half is None else half[1],
+                on_fold=half is not None,
             )
         )
     return out
+
+
+def fold_half(
+    pattern: Pattern, tol: float = MIRROR_TOLERANCE_CM, straight: float = FOLD_STRAIGHTNESS_CM
+) -> tuple[Pattern, NDArray[np.float64]] | None:
+    """The half of a panel that is its own mirror image (x -> -x), to cut on the fold.
+
+    The panel qualifies when its 3D shape is its own mirror image within ``tol`` cm, the
+    border between its triangles on either side of x = 0 (by centroid) is one edge line
+    (``usdgarment.sketch.mirror`` makes the mesh so), and the image of that line in the
+    pattern is straight within ``straight`` cm. Returns the x >= 0 half (the body's left)
+    as a ``Pattern`` in the same coordinates, its border along the line a segment of kind
+    "fold" (its points moved onto the line's chord, by at most ``straight``), and the
+    fold line's ends (2,2) cm; None when the panel does not qualify.
+    """
+    V = pattern.V
+    if np.abs(V[:, 0]).max() <= tol:
+        return None
+    M = V * np.array([-1.0, 1.0, 1.0])
+    if cKDTree(V).query(M)[0].max() > tol:
+        return None
+    # The x >= 0 side by triangle centroids (the developable approximation moves the
+    # vertices of the plane of symmetry by millimetres; the triangles are centimetres).
+    left = V[pattern.F, 0].mean(axis=1) > 0.0
+    if not left.any() or left.all():
+        return None
+    keep = np.unique(pattern.F[left])
+    local = np.full(len(V), -1, np.int64)
+    local[keep] = np.arange(len(keep))
+    F = local[pattern.F[left]]
+    try:
+        loops = _border_loops(F, len(keep))
+    except ValueError:
+        return None
+    if len(loops) != 1:
+        return None
+    loop = loops[0]
+    # Label each border edge with the segment of the whole pattern it lies on, or -1.
+    label = {}
+    for si, sg in enumerate(pattern.segments):
+        for a, b in zip(sg.vertices[:-1], sg.vertices[1:], strict=True):
+            label[(int(a), int(b))] = si
+    whole = keep[loop]
+    codes = np.array(
+        [label.get((int(a), int(b)), -1) for a, b in zip(whole, np.roll(whole, -1), strict=True)]
+    )
+    if np.count_nonzero(codes < 0) == 0:
+        return None
+    loop, codes = _start_at_change(loop, codes)
+    bounds = np.flatnonzero(np.diff(codes)) + 1
+    starts = np.concatenate([[0], bounds])
+    ends = np.concatenate([bounds, [len(codes)]])
+    closed = np.concatenate([loop, loop[:1]])
+    segments = []
+    fold = None
+    for s0, s1 in zip(starts, ends, strict=True):
+        verts = closed[s0 : s1 + 1].copy()
+        code = int(codes[s0])
+        if code < 0:
+            if fold is not None:
+                return None  # two fold runs: not one straight border
+            fold = verts
+            segments.append(Segment("fold", verts, 0))
+        else:
+            sg = pattern.segments[code]
+            segments.append(Segment(sg.kind, verts, 0, sg.name, sg.other, sg.leg))
+    UV = pattern.UV[keep]
+    P = UV[fold]
+    if np.abs(pattern.V[keep[fold], 0]).max() > tol:
+        return None
+    chord = P[-1] - P[0]
+    length = np.linalg.norm(chord)
+    if length <= 0:
+        return None
+    n = np.array([-chord[1], chord[0]]) / length
+    off = (P - P[0]) @ n
+    if np.abs(off).max() > straight:
+        return None
+    UV = UV.copy()
+    UV[fold] -= off[:, None] * n  # laid straight: the fold of the fabric is
+    half = Pattern(
+        name=pattern.name,
+        panel=pattern.panel,
+        UV=UV,
+        F=F,
+        V=pattern.V[keep],
+        vertices=pattern.vertices[keep],
+        faces=pattern.faces[left],
+        loops=(loop,),
+        segments=tuple(segments),
+        angle=pattern.angle,
+        mirrored=pattern.mirrored,
+    )
+    return half, np.array([P[0], P[-1]])
 
 
 def single_piece(pattern: Pattern, seam_allowance_cm: float = 1.0) -> Piece:
