@@ -125,6 +125,23 @@ def test_bad_folds_flags_are_exit_2_before_any_work(tmp_path, capsys, args, mess
         assert not out.exists()
 
 
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--hem", "-1"], "--hem must be in [0, 20] cm"),
+        (["--roll", "10"], "--roll must be a roll width in [30, 500] cm"),
+    ],
+)
+def test_bad_pattern_flags_are_exit_2_before_any_work(tmp_path, capsys, args, message):
+    from usdgarment._resources import resource_dir
+
+    example = resource_dir("examples") / "pantleg" / "pantleg.usda"
+    out = tmp_path / "out"
+    assert main(["process", str(example), "-o", str(out), "-q", *args]) == 2
+    assert message in capsys.readouterr().err
+    assert not out.exists()
+
+
 def test_folds_flags_are_parsed_for_process_and_bake():
     from usdgarment.cli import _folds_options, _parser
 

@@ -34,6 +34,11 @@ def test_outdir_holds_the_contract_files(outdir):
     for name in names:
         assert (outdir / "patterns" / f"{name}.svg").is_file()
     assert (outdir / "patterns" / "all.pdf").is_file()
+    assert (outdir / "patterns" / "garment.dxf").is_file()
+    # The pant leg: one piece, cut once, with a hem and a waist, on a few A4 sheets.
+    (piece,) = report["patterns"]["pieces"]
+    assert piece["quantity"] == 1 and {"hem", "waist", "seam"} <= set(piece["borders"])
+    assert report["patterns"]["paper"] == "a4" and 1 <= report["patterns"]["sheets"] <= 12
     assert not [p for p in outdir.parent.iterdir() if p.name.startswith(".out.")]
 
 

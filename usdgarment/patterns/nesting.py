@@ -60,7 +60,8 @@ def nest(sizes: ArrayLike, width: float, gap: float = 5.0) -> Marker:
         for j, (x, _, _) in enumerate(sky):
             if x + w > gap + room + 1e-9:
                 break
-            top = max(y for x0, x1, y in sky[j:] if x0 < x + w - 1e-9)
+            # (the gap on its right too: a taller neighbour there keeps its distance)
+            top = max(y for x0, x1, y in sky[j:] if x0 < x + w + gap - 1e-9)
             if best is None or top < best[1] - 1e-9:
                 best = (x, top)
         x, top = best

@@ -55,7 +55,14 @@ def nested_layout(
     """Every piece drawn (``write_svg``'s lines and labels, no scale bar) and nested on a
     strip ``width_mm`` wide (``usdgarment.patterns.nesting.nest``); the drawings moved to
     their places on the strip."""
-    drawings = [_drawing.layout(p, scale_bar=False, margin_cm=0.3) for p in pieces]
+    return _nested([_piece_drawing(p) for p in pieces], width_mm)
+
+
+def _piece_drawing(piece: Pattern | Piece) -> _drawing.Drawing:
+    return _drawing.layout(piece, scale_bar=False, margin_cm=0.3)
+
+
+def _nested(drawings, width_mm: float) -> tuple[list[_drawing.Drawing], Marker]:
     marker = nest([[d.width, d.height] for d in drawings], width_mm, GAP)
     return [d.moved(*marker.corners[i]) for i, d in enumerate(drawings)], marker
 
@@ -141,13 +148,14 @@ def write_pdf(
         pdf.output(str(path))
         log.info("wrote %s (one %.0f x %.0f mm page)", path, roll, height)
         return 1
-    widest = max(_drawing.layout(p, scale_bar=False, margin_cm=0.3).width for p in items)
+    alone = [_piece_drawing(p) for p in items]
+    widest = max(d.width for d in alone)
     best = None
     for cols in range(1, 9):
         width = win_w + (cols - 1) * step_w
         if width < widest + 2 * GAP:
             continue
-        drawings, marker = nested_layout(items, width)
+        drawings, marker = _nested(alone, width)
         rows = sheet_grid(width, marker.length, paper)[0]
         used = used_sheets(drawings, rows, cols, paper)
         if best is None or len(used) < len(best[3]):

@@ -109,9 +109,11 @@ def edge_kinds(pattern: Pattern, *, top: str | None = None) -> tuple[str, ...]:
     Seams and darts keep their kind. Free borders ("cut" segments) of the outer outline
     are told apart by where they lie on the garment (3D, Y up): on a sleeve panel (name
     starting ``sleeve``) the free border farthest from the body's axis (largest mean |x|)
-    is the cuff; on any other panel the lowest free border (smallest mean y) is the hem
-    and the highest the neckline when the panel is sewn to a sleeve, else the waist (or
-    ``top`` when given). Other free borders are "edge".
+    is the cuff; on any other panel a free border in the lowest third of the panel's
+    height (by its length-weighted mean y) is a hem, one in the top third the neckline
+    when the panel is sewn to a sleeve, else the waist (or ``top`` when given). Free
+    borders that run over more than half the panel's height, or lie in its middle third,
+    are "edge" (a free border split by darts keeps one kind on every part).
     """
     kinds = [s.kind if s.kind in ("seam", "dart", "fold") else "edge" for s in pattern.segments]
     free = [i for i, s in enumerate(pattern.segments) if s.kind == "cut" and s.loop == 0]
@@ -131,13 +133,17 @@ def edge_kinds(pattern: Pattern, *, top: str | None = None) -> tuple[str, ...]:
         return tuple(kinds)
     sleeves = any(s.kind == "seam" and s.other.startswith("sleeve") for s in pattern.segments)
     top_kind = top or ("neckline" if sleeves else "waist")
-    mid_y = float(pattern.V[:, 1].mean())
-    low = min(free, key=lambda i: (centre[i][1], i))
-    high = max(free, key=lambda i: (centre[i][1], -i))
-    if low == high:
-        kinds[low] = "hem" if centre[low][1] < mid_y else top_kind
-    else:
-        kinds[low], kinds[high] = "hem", top_kind
+    y0, y1 = float(pattern.V[:, 1].min()), float(pattern.V[:, 1].max())
+    span = max(y1 - y0, 1e-12)
+    for i in free:
+        Y = pattern.V[pattern.segments[i].vertices, 1]
+        if np.ptp(Y) > 0.5 * span:
+            continue  # runs down the side: an edge, not a hem or a top
+        f = (centre[i][1] - y0) / span
+        if f < 1.0 / 3.0:
+            kinds[i] = "hem"
+        elif f > 2.0 / 3.0:
+            kinds[i] = top_kind
     return tuple(kinds)
 
 
