@@ -4,9 +4,10 @@ import xml.etree.ElementTree as ET
 
 import numpy as np
 import pytest
-from test_patterns_fixtures import cone_garment, flat_garment
+from test_patterns_fixtures import cone_garment, flat_garment, rect_garment
 
-from usdgarment.patterns import make_pattern, make_pieces, write_dxf, write_svg
+from usdgarment.patterns import balance_notches, make_pattern, make_pieces, write_dxf, write_svg
+from usdgarment.sketch import GarmentMesh
 
 ezdxf = pytest.importorskip("ezdxf")
 NS = {"s": "http://www.w3.org/2000/svg"}
@@ -28,13 +29,19 @@ def _pieces():
     c = cone_garment()
     pm = c.split_panel(0)
     pats.append(make_pattern(c, 0, flatten.abf(pm.V, pm.F), grain=[0.0, 1.0, 0.0]))
-    return make_pieces(pats, garment="test", size="M", fabric="cotton", allowances={"hem": 2.0})
+    r = rect_garment(30.0, 40.0, n=6, name="front")  # centred on x = 0: cut on the fold
+    r = GarmentMesh(r.V - [15.0, 0.0, 0.0], r.F, r.panel, r.panel_names, r.seams)
+    pats.append(make_pattern(r, 0, r.split_panel(0).V[:, :2], grain=[0.0, 1.0, 0.0]))
+    return make_pieces(
+        pats, pieces="fold", garment="test", size="M", fabric="cotton", allowances={"hem": 2.0}
+    )
 
 
 def test_blocks_layers_and_sizes_match_the_svg(tmp_path):
     from ezdxf import recover
 
     pieces = _pieces()
+    assert [p.on_fold for p in pieces] == [False, False, False, True]
     path = tmp_path / "garment.dxf"
     write_dxf(pieces, path, style="test")
     doc, auditor = recover.readfile(str(path))
@@ -65,12 +72,19 @@ def test_blocks_layers_and_sizes_match_the_svg(tmp_path):
         assert _area(B) > 100.0 * piece.pattern.area
         assert len(by_layer["8"]) >= 1  # the sewing line
         assert len(by_layer["7"]) == 1 and by_layer["7"][0].dxftype() == "LINE"
-        notches = by_layer["4"]
-        assert all(e.dxftype() == "LINE" for e in notches) and len(notches) >= 2
+        notches = by_layer.get("4", [])
+        want = sum(2 if n.double else 1 for n in balance_notches(piece.pattern))
+        assert all(e.dxftype() == "LINE" for e in notches) and len(notches) == want
         labels = [e.dxf.text for e in by_layer["15"]]
         assert f"Piece Name: {piece.name}" in labels
         assert f"Quantity: {piece.quantity}" in labels
         assert "Size: M" in labels and "Style Name: test" in labels
+        # The fold of a piece cut on the fold is its mirror line (AAMA layer 6).
+        mirror = [e for e in by_layer.get("6", []) if e.dxftype() == "LINE"]
+        assert len(mirror) == (1 if piece.on_fold else 0)
+        if piece.on_fold:
+            a, b = (np.array(tuple(v)[:2]) for v in (mirror[0].dxf.start, mirror[0].dxf.end))
+            assert np.linalg.norm(b - a) == pytest.approx(400.0, abs=1e-3)  # 40 cm, in mm
         darts = {s.name for s in piece.pattern.segments if s.kind == "dart"}
         drills = [e for e in by_layer.get("13", []) if e.dxftype() == "POINT"]
         assert len(drills) == len(darts)

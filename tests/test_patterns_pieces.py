@@ -73,8 +73,14 @@ def test_symmetric_panel_is_cut_on_the_fold():
     np.testing.assert_allclose(half.UV[folds[0].vertices][:, 0], line[0, 0], atol=1e-9)
     # Every 3D point of the half is on the x >= 0 side.
     assert half.V[:, 0].min() >= -1e-9
-    (pc,) = make_pieces([pat])
+    (pc,) = make_pieces([pat], pieces="fold")
     assert pc.on_fold and pc.cut_text == "cut 1 on fold" and pc.allowances["fold"] == 0.0
+    assert pc.pattern.area == pytest.approx(half.area)
+    # By default the panel stays whole, marked with the line it may be folded on.
+    (marked,) = make_pieces([pat])
+    assert marked.pattern is pat and not marked.on_fold
+    assert marked.cut_text == "cut 1 (or on fold)"
+    np.testing.assert_allclose(marked.fold, line)
     (whole,) = make_pieces([pat], pieces="all")
     assert not whole.on_fold and whole.fold is None
     # Off-centre: no fold.
@@ -83,7 +89,7 @@ def test_symmetric_panel_is_cut_on_the_fold():
 
 
 def test_fold_piece_drawing_has_no_allowance_on_the_fold(tmp_path):
-    (pc,) = make_pieces([_flat(_centred_rect(), 0, grain=[0.0, 1.0, 0.0])])
+    (pc,) = make_pieces([_flat(_centred_rect(), 0, grain=[0.0, 1.0, 0.0])], pieces="fold")
     write_svg(pc, tmp_path / "f.svg")
     poly, texts = _svg_polygons(tmp_path / "f.svg")
     cut, seam = poly["cut"], poly["seam"]

@@ -38,10 +38,10 @@ def _parser() -> argparse.ArgumentParser:
     g = p.add_argument_group("pattern files")
     g.add_argument(
         "--pieces",
-        choices=("pairs", "all"),
+        choices=("pairs", "fold", "all"),
         default=None,
-        help="pairs: mirror partners are one piece 'cut 2 (mirror)' (default); all: one "
-        "piece per panel",
+        help="pairs: mirror partners are one piece 'cut 2 (mirror)' (default); fold: also "
+        "symmetric panels as their half, cut on the fold; all: one piece per panel",
     )
     g.add_argument("--hem", type=float, default=None, metavar="CM", help="hem allowance (3)")
     g.add_argument(

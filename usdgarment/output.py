@@ -246,8 +246,8 @@ def check_patterns(options: Mapping[str, object]) -> dict:
         k: options.get(k, v) if options.get(k) is not None else v
         for k, v in PATTERN_OPTIONS.items()
     }
-    if out["pieces"] not in ("pairs", "all"):
-        raise InputError(f"--pieces must be 'pairs' or 'all', got {out['pieces']!r}")
+    if out["pieces"] not in ("pairs", "fold", "all"):
+        raise InputError(f"--pieces must be pairs, fold or all, got {out['pieces']!r}")
     hem = float(out["hem"])
     if not (np.isfinite(hem) and 0.0 <= hem <= 20.0):
         raise InputError(f"--hem must be in [0, 20] cm, got {out['hem']}")
@@ -262,6 +262,13 @@ def check_patterns(options: Mapping[str, object]) -> dict:
     return out
 
 
+def size_of(body) -> str:
+    """The body a garment was made for, as a size label: the top prim of the skinned mesh
+    and its rest height, e.g. "Mannequin 172 cm"."""
+    root = body.prim.strip("/").split("/")[0] or Path(body.file).stem or "body"
+    return f"{root} {float(np.ptp(body.points[:, 1])):.0f} cm"
+
+
 def pieces_of(result: Result, patterns: list[Pattern], fabric: str | None, options: Mapping):
     """The pieces to cut (``usdgarment.patterns.make_pieces``) labelled with the garment's
     name, the body it was made for and the fabric."""
@@ -270,7 +277,7 @@ def pieces_of(result: Result, patterns: list[Pattern], fabric: str | None, optio
         pieces=str(options["pieces"]),
         allowances={"hem": float(options["hem"])},
         garment=result.sketch.name,
-        size=Path(result.body.file).stem,
+        size=size_of(result.body),
         fabric=fabric or result.sketch.fabric,
     )
 

@@ -128,8 +128,12 @@ def _document(ezdxf, pieces: Sequence[Piece], style: str) -> str:
                     up(p.points), close=p.closed, dxfattribs={"layer": _LAYER_OF_STYLE[p.style]}
                 )
             elif p.style in ("notch", "fold"):
+                # A whole piece's line of symmetry is an internal line, not a mirror line
+                # (a reader would unfold the piece about it).
                 a, b = up(p.points)
-                layer = LAYER_NOTCH if p.style == "notch" else LAYER_MIRROR
+                layer = {"notch": LAYER_NOTCH, "fold": LAYER_MIRROR}[p.style]
+                if p.style == "fold" and not piece.on_fold:
+                    layer = LAYER_INTERNAL
                 block.add_line(a, b, dxfattribs={"layer": layer})
         g0, g1 = up(d.grain)
         block.add_line(g0, g1, dxfattribs={"layer": LAYER_GRAIN})

@@ -4,7 +4,7 @@ patterns").
 
 Pieces keep their orientation (the grain line stays along the marker's length, as it
 must on fabric) and are placed by their bounding boxes, bottom-left first on a skyline,
-tallest first.
+tallest (or largest, or widest) first.
 """
 
 from dataclasses import dataclass
@@ -29,12 +29,16 @@ class Marker:
     corners: NDArray[np.float64]
 
 
-def nest(sizes: ArrayLike, width: float, gap: float = 5.0) -> Marker:
+ORDERS = ("height", "area", "width")
+
+
+def nest(sizes: ArrayLike, width: float, gap: float = 5.0, order: str = "height") -> Marker:
     """Place rectangles ``sizes`` (k,2: width, height in mm) on a strip ``width`` mm wide.
 
-    Skyline bottom-left packing: rectangles by decreasing height (ties by index), each at
-    the lowest position on the skyline where it fits (ties: leftmost), ``gap`` mm from
-    each other and from the strip's edges. Deterministic.
+    Skyline bottom-left packing: rectangles by decreasing ``order`` ("height", "area" or
+    "width"; ties by index), each at the lowest position on the skyline where it fits
+    (ties: leftmost), ``gap`` mm from each other and from the strip's edges.
+    Deterministic.
 
     Raises
     ------
@@ -54,7 +58,10 @@ def nest(sizes: ArrayLike, width: float, gap: float = 5.0) -> Marker:
     # Skyline: contiguous segments (x0, x1, y) covering the strip, y the lowest free y.
     sky = [(gap, gap + room, gap)]
     corners = np.zeros_like(S)
-    for i in np.lexsort((np.arange(len(S)), -S[:, 1])):
+    if order not in ORDERS:
+        raise ValueError(f"order must be one of {ORDERS}, got {order!r}")
+    key = {"height": S[:, 1], "area": S[:, 0] * S[:, 1], "width": S[:, 0]}[order]
+    for i in np.lexsort((np.arange(len(S)), -key)):
         w, h = S[i]
         best = None
         for j, (x, _, _) in enumerate(sky):

@@ -11,7 +11,7 @@ from os import PathLike
 import numpy as np
 
 from usdgarment.patterns import _drawing
-from usdgarment.patterns.nesting import Marker, nest
+from usdgarment.patterns.nesting import ORDERS, Marker, nest
 from usdgarment.patterns.pattern import Pattern
 from usdgarment.patterns.pieces import Piece, single_piece
 
@@ -53,17 +53,18 @@ def nested_layout(
     pieces: Sequence[Pattern | Piece], width_mm: float
 ) -> tuple[list[_drawing.Drawing], Marker]:
     """Every piece drawn (``write_svg``'s lines and labels, no scale bar) and nested on a
-    strip ``width_mm`` wide (``usdgarment.patterns.nesting.nest``); the drawings moved to
-    their places on the strip."""
-    return _nested([_piece_drawing(p) for p in pieces], width_mm)
+    strip ``width_mm`` wide (``usdgarment.patterns.nesting.nest``, the shortest of its
+    orders); the drawings moved to their places on the strip."""
+    alone = [_piece_drawing(p) for p in pieces]
+    return min((_nested(alone, width_mm, o) for o in ORDERS), key=lambda r: r[1].length)
 
 
 def _piece_drawing(piece: Pattern | Piece) -> _drawing.Drawing:
     return _drawing.layout(piece, scale_bar=False, margin_cm=0.3)
 
 
-def _nested(drawings, width_mm: float) -> tuple[list[_drawing.Drawing], Marker]:
-    marker = nest([[d.width, d.height] for d in drawings], width_mm, GAP)
+def _nested(drawings, width_mm: float, order: str = "height") -> tuple[list, Marker]:
+    marker = nest([[d.width, d.height] for d in drawings], width_mm, GAP, order)
     return [d.moved(*marker.corners[i]) for i, d in enumerate(drawings)], marker
 
 
@@ -106,14 +107,15 @@ def write_pdf(
     holes, labels, grain arrow) and the pieces are nested on one marker
     (``nested_layout``). With ``roll_cm`` the marker is the width of a plotter roll and
     the file one long page of that width. Otherwise the marker is tiled on ``paper`` (A4
-    or US Letter, portrait) sheets that overlap by 15 mm: the marker's width is the
-    number of sheet columns (1 to 8) that needs the fewest sheets, and sheets that no
-    piece reaches are left out. Every sheet has a frame (trim line), its label (row letter
-    and column number, e.g. "B3") in the top margin, a 50 mm check ruler in the bottom
-    margin, and circled cross alignment marks in every strip it shares with a neighbour,
-    each marked with the two sheets it joins: trim a sheet's left and top margins along
-    the frame and lay it on its neighbours so the marks coincide. The file is
-    deterministic (fixed creation date, ID derived from the content).
+    or US Letter, portrait) sheets that overlap by 15 mm: the marker's width (1 to 8 sheet
+    columns) and the nesting order are those that need the fewest sheets, and sheets that
+    no piece needs are left out (``used_sheets``). Every sheet has a frame (trim line),
+    its label (row letter and column number, e.g. "B3") in the top margin, a 50 mm check
+    ruler in the bottom margin, and circled cross alignment marks in every strip it
+    shares with a neighbour, each marked with the two sheets it joins: trim a sheet's
+    left and top margins along the frame and lay it on its neighbours so the marks
+    coincide. The file is deterministic (fixed creation date, ID derived from the
+    content).
 
     Parameters
     ----------
@@ -155,11 +157,12 @@ def write_pdf(
         width = win_w + (cols - 1) * step_w
         if width < widest + 2 * GAP:
             continue
-        drawings, marker = _nested(alone, width)
-        rows = sheet_grid(width, marker.length, paper)[0]
-        used = used_sheets(drawings, rows, cols, paper)
-        if best is None or len(used) < len(best[3]):
-            best = (drawings, rows, cols, used)
+        for order in ORDERS:
+            drawings, marker = _nested(alone, width, order)
+            rows = sheet_grid(width, marker.length, paper)[0]
+            used = used_sheets(drawings, rows, cols, paper)
+            if best is None or len(used) < len(best[3]):
+                best = (drawings, rows, cols, used)
     if best is None:
         raise ValueError(f"a piece {widest:.0f} mm wide is wider than 8 sheet columns")
     drawings, rows, cols, used = best

@@ -32,6 +32,7 @@ DEFAULT_ALLOWANCES = {
     "waist": 1.0,
     "edge": 1.0,
 }
+PIECE_MODES = ("pairs", "fold", "all")
 MIRROR_TOLERANCE_CM = 1.0
 # The fold line's largest distance from its chord: the flattening of a mirror-symmetric
 # panel leaves its line of symmetry straight to about a millimetre.
@@ -180,9 +181,10 @@ def make_pieces(
     ----------
     patterns : one per panel, in panel order.
     pieces : "pairs": a panel whose mirror partner (``mirror_partner``) comes later is one
-        piece "cut 2 (mirror)" and the partner is left out, and a panel symmetric about a
-        straight line (``fold_half``) is its half "cut 1 on fold"; "all": one whole piece
-        per panel.
+        piece "cut 2 (mirror)" and the partner is left out; a panel symmetric about a
+        straight line (``fold_half``) stays whole, with that line drawn as the one it may
+        be cut on, "cut 1 (or on fold)". "fold": the same, but such a panel is its half,
+        "cut 1 on fold". "all": one whole piece per panel.
     allowances : seam allowance (cm) per border kind (``DEFAULT_ALLOWANCES`` for the rest).
     garment, size, fabric : label texts.
 
@@ -190,8 +192,8 @@ def make_pieces(
     -------
     The pieces, in panel order of the pattern each draws.
     """
-    if pieces not in ("pairs", "all"):
-        raise ValueError(f"pieces must be 'pairs' or 'all', got {pieces!r}")
+    if pieces not in PIECE_MODES:
+        raise ValueError(f"pieces must be one of {PIECE_MODES}, got {pieces!r}")
     allow = check_allowances(allowances or {})
     taken: set[int] = set()
     out = []
@@ -199,7 +201,7 @@ def make_pieces(
         if i in taken:
             continue
         partner = None
-        if pieces == "pairs":
+        if pieces != "all":
             partner = next(
                 (
                     j
@@ -212,8 +214,8 @@ def make_pieces(
         if partner is not None:
             taken.add(partner)
             names = (pt.name, patterns[partner].name)
-        half = fold_half(pt) if pieces == "pairs" and partner is None else None
-        shown = pt if half is None else half[0]
+        half = fold_half(pt) if pieces != "all" and partner is None else None
+        shown = pt if half is None or pieces != "fold" else half[0]
         out.append(
             Piece(
                 pattern=shown,
@@ -226,7 +228,7 @@ def make_pieces(
                 size=size,
                 fabric=fabric,
                 fold=None if half is None else half[1],
-                on_fold=half is not None,
+                on_fold=shown is not pt,
             )
         )
     return out
