@@ -49,3 +49,26 @@ def test_too_wide_or_bad_sizes():
         nest([[0.0, 10.0]], 400.0)
     with pytest.raises(ValueError, match="empty"):
         nest(np.zeros((0, 2)), 400.0)
+
+
+def test_outlines_interlock_where_boxes_cannot():
+    import shapely
+
+    from usdgarment.patterns.nesting import nest_outlines
+
+    upper = np.array([[0.0, 0.0], [200.0, 0.0], [0.0, 200.0]])  # y down: the upper-left half
+    lower = np.array([[200.0, 0.0], [200.0, 200.0], [0.0, 200.0]])
+    sizes = [[200.0, 200.0], [200.0, 200.0]]
+    boxes = nest(sizes, 215.0, gap=5.0)
+    m = nest_outlines([[upper], [lower]], sizes, 215.0, gap=5.0)
+    assert boxes.length == pytest.approx(415.0)
+    assert m.length < 0.7 * boxes.length
+    a, b = (shapely.Polygon(P + m.corners[i]) for i, P in enumerate((upper, lower)))
+    assert a.distance(b) >= 2.5
+    for P, c in ((upper, m.corners[0]), (lower, m.corners[1])):
+        Q = P + c
+        assert Q.min() >= 5.0 - 1e-9 and Q[:, 0].max() <= 210.0 + 1e-9
+    again = nest_outlines([[upper], [lower]], sizes, 215.0, gap=5.0)
+    np.testing.assert_array_equal(again.corners, m.corners)
+    # Wider than the strip: no placement.
+    assert nest_outlines([[upper * 2]], [[400.0, 400.0]], 215.0) is None

@@ -3,10 +3,12 @@ are printed or cut on), for printing at 1:1 (paper Sec. 7: "print the correspond
 patterns").
 
 Pieces keep their orientation (the grain line stays along the marker's length, as it
-must on fabric) and are placed by their bounding boxes, bottom-left first on a skyline,
-tallest (or largest, or widest) first.
+must on fabric). ``nest`` places their bounding boxes, bottom-left first on a skyline,
+tallest (or largest, or widest) first; ``nest_outlines`` places their outlines on a grid,
+so a sleeve's point can sit in the hollow of a bodice.
 """
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -95,3 +97,93 @@ def _raise(sky: list, a: float, b: float, y: float) -> list:
         else:
             merged.append(s)
     return merged
+
+
+def nest_outlines(
+    shapes: Sequence[Sequence[ArrayLike]],
+    sizes: ArrayLike,
+    width: float,
+    gap: float = 5.0,
+    cell: float = 5.0,
+) -> Marker | None:
+    """Place pieces by their outlines (not their boxes) on a strip ``width`` mm wide.
+
+    Each piece ``i`` is a drawing ``sizes[i]`` (w, h mm) whose ink lies inside the
+    polygons ``shapes[i]`` ((k,2) mm each, in the drawing's frame, y down: its cut line,
+    the boxes of its texts). The strip is a grid of ``cell`` mm; pieces, largest area
+    first (ties by index), go where their cells (every cell a polygon touches) clear the
+    placed ones by ``gap`` at the lowest place, then leftmost (bottom-left fill, found
+    for all places at once by an FFT correlation). Orientation is kept (grain vertical).
+    The result is checked exactly (polygon distances at least ``gap`` / 2); None when the
+    check fails or a piece is wider than the strip. Deterministic.
+    """
+    import shapely
+
+    S = np.asarray(sizes, dtype=np.float64).reshape(-1, 2)
+    if len(S) == 0 or len(shapes) != len(S):
+        raise ValueError("shapes and sizes must be non-empty and of one length")
+    geoms = [shapely.union_all([shapely.Polygon(P).buffer(0) for P in sh]) for sh in shapes]
+    cols = int(np.floor((width - 2 * gap) / cell))
+    g = int(np.ceil(gap / cell))
+    masks = [_cells(G, cell) for G in geoms]
+    if max(m.shape[1] for m in masks) > cols:
+        return None
+    rows = int(np.ceil((S[:, 1].sum() + gap * (len(S) + 1)) / cell)) + 2
+    occ = np.zeros((rows, cols), bool)
+    corners = np.zeros_like(S)
+    area = np.array([G.area for G in geoms])
+    for i in np.lexsort((np.arange(len(S)), -area)):
+        m = masks[i]
+        if m.shape[0] > rows or m.shape[1] > cols:
+            return None
+        hit = _correlate(_dilate(occ, g), m)
+        free = np.argwhere(hit < 0.5)
+        if len(free) == 0:
+            return None
+        r, c = free[np.lexsort((free[:, 1], free[:, 0]))[0]]
+        occ[r : r + m.shape[0], c : c + m.shape[1]] |= m
+        corners[i] = gap + c * cell, gap + r * cell
+    placed = [shapely.affinity.translate(G, *corners[i]) for i, G in enumerate(geoms)]
+    for i in range(len(placed)):
+        for j in range(i):
+            if placed[i].distance(placed[j]) < 0.5 * gap:
+                return None
+    bottom = max(G.bounds[3] for G in placed)
+    return Marker(float(width), float(bottom + gap), corners)
+
+
+def _cells(G, cell: float) -> NDArray[np.bool_]:
+    """Cells of a grid of ``cell`` mm (origin at the drawing's origin) that the geometry
+    ``G`` touches: its cell centres inside, dilated by one cell (a thin part between two
+    centres is still covered)."""
+    import shapely
+
+    x0, y0, x1, y1 = G.bounds
+    nx = max(int(np.ceil(x1 / cell - 1e-9)), 1)
+    ny = max(int(np.ceil(y1 / cell - 1e-9)), 1)
+    X, Y = np.meshgrid((np.arange(nx) + 0.5) * cell, (np.arange(ny) + 0.5) * cell)
+    inside = shapely.contains_xy(G, X.ravel(), Y.ravel()).reshape(ny, nx)
+    return _dilate(np.pad(inside, ((0, 1), (0, 1))), 1)
+
+
+def _dilate(M: NDArray[np.bool_], k: int) -> NDArray[np.bool_]:
+    """M dilated by a (2k+1)^2 square (cells within Chebyshev distance k)."""
+    if k <= 0 or not M.any():
+        return M
+    P = np.pad(M, k).astype(np.int64)
+    c = np.pad(np.cumsum(P, axis=1), ((0, 0), (1, 0)))
+    P = c[:, 2 * k + 1 :] - c[:, : -(2 * k + 1)]
+    c = np.pad(np.cumsum(P, axis=0), ((1, 0), (0, 0)))
+    return (c[2 * k + 1 :] - c[: -(2 * k + 1)]) > 0
+
+
+def _correlate(A: NDArray[np.bool_], m: NDArray[np.bool_]) -> NDArray[np.float64]:
+    """(R - r + 1, C - c + 1): for every top-left place of ``m`` (r, c) inside ``A`` (R, C),
+    how many of its cells fall on cells of A (an FFT cross-correlation)."""
+    R, C = A.shape
+    r, c = m.shape
+    shape = (R + r - 1, C + c - 1)
+    fa = np.fft.rfft2(A.astype(np.float64), shape)
+    fm = np.fft.rfft2(m.astype(np.float64), shape)
+    full = np.fft.irfft2(fa * np.conj(fm), shape)
+    return full[: R - r + 1, : C - c + 1]

@@ -11,7 +11,7 @@ from os import PathLike
 import numpy as np
 
 from usdgarment.patterns import _drawing
-from usdgarment.patterns.nesting import ORDERS, Marker, nest
+from usdgarment.patterns.nesting import ORDERS, Marker, nest, nest_outlines
 from usdgarment.patterns.pattern import Pattern
 from usdgarment.patterns.pieces import Piece, single_piece
 
@@ -53,19 +53,44 @@ def nested_layout(
     pieces: Sequence[Pattern | Piece], width_mm: float
 ) -> tuple[list[_drawing.Drawing], Marker]:
     """Every piece drawn (``write_svg``'s lines and labels, no scale bar) and nested on a
-    strip ``width_mm`` wide (``usdgarment.patterns.nesting.nest``, the shortest of its
-    orders); the drawings moved to their places on the strip."""
+    strip ``width_mm`` wide (``usdgarment.patterns.nesting.nest`` in each of its orders
+    and ``nest_outlines``, the shortest); the drawings moved to their places."""
     alone = [_piece_drawing(p) for p in pieces]
-    return min((_nested(alone, width_mm, o) for o in ORDERS), key=lambda r: r[1].length)
+    tries = [_nested(alone, width_mm, o) for o in NEST_ORDERS]
+    return min((t for t in tries if t is not None), key=lambda r: r[1].length)
 
 
 def _piece_drawing(piece: Pattern | Piece) -> _drawing.Drawing:
     return _drawing.layout(piece, scale_bar=False, margin_cm=0.3)
 
 
-def _nested(drawings, width_mm: float, order: str = "height") -> tuple[list, Marker]:
-    marker = nest([[d.width, d.height] for d in drawings], width_mm, GAP, order)
+def _nested(drawings, width_mm: float, order: str = "height") -> tuple[list, Marker] | None:
+    """The drawings nested by their boxes (``order``) or, for "outline", by their ink."""
+    sizes = [[d.width, d.height] for d in drawings]
+    if order == "outline":
+        marker = nest_outlines([_ink(d) for d in drawings], sizes, width_mm, GAP)
+        if marker is None:
+            return None
+    else:
+        marker = nest(sizes, width_mm, GAP, order)
     return [d.moved(*marker.corners[i]) for i, d in enumerate(drawings)], marker
+
+
+def _ink(d: _drawing.Drawing) -> list[np.ndarray]:
+    """Polygons (mm) holding what a drawing prints: its cut line and its texts' boxes
+    (Helvetica: about 0.55 em per glyph)."""
+    out = [d.cut_line()]
+    for t in d.texts:
+        w, h = 0.55 * t.size * len(t.text), t.size
+        x0 = -w / 2 if t.anchor == "middle" else 0.0
+        box = np.array([[x0, -h / 2], [x0 + w, -h / 2], [x0 + w, h / 2], [x0, h / 2]])
+        a = np.radians(t.angle)
+        R = np.array([[np.cos(a), np.sin(a)], [-np.sin(a), np.cos(a)]])  # y down
+        out.append(box @ R + [t.x, t.y])
+    return out
+
+
+NEST_ORDERS = (*ORDERS, "outline")
 
 
 def used_sheets(
@@ -105,7 +130,8 @@ def write_pdf(
 
     Each piece is drawn as in ``write_svg`` (cut line, seam line, darts, notches, drill
     holes, labels, grain arrow) and the pieces are nested on one marker
-    (``nested_layout``). With ``roll_cm`` the marker is the width of a plotter roll and
+    (``nested_layout``: by their boxes or their outlines, whichever is shorter or needs
+    fewer sheets). With ``roll_cm`` the marker is the width of a plotter roll and
     the file one long page of that width. Otherwise the marker is tiled on ``paper`` (A4
     or US Letter, portrait) sheets that overlap by 15 mm: the marker's width (1 to 8 sheet
     columns) and the nesting order are those that need the fewest sheets, and sheets that
@@ -157,8 +183,11 @@ def write_pdf(
         width = win_w + (cols - 1) * step_w
         if width < widest + 2 * GAP:
             continue
-        for order in ORDERS:
-            drawings, marker = _nested(alone, width, order)
+        for order in NEST_ORDERS:
+            got = _nested(alone, width, order)
+            if got is None:
+                continue
+            drawings, marker = got
             rows = sheet_grid(width, marker.length, paper)[0]
             used = used_sheets(drawings, rows, cols, paper)
             if best is None or len(used) < len(best[3]):
