@@ -116,6 +116,8 @@ def test_letter_pages_are_letter_and_roll_is_one_long_page(tmp_path):
     assert h * 25.4 / 72 > area_mm2 / 1500.0
     with pytest.raises(ValueError, match="roll"):
         write_pdf(pieces, tmp_path / "x.pdf", roll_cm=10)
+    with pytest.raises(ValueError, match="does not fit"):  # the 60 cm piece on a 40 cm roll
+        write_pdf(pieces, tmp_path / "x.pdf", roll_cm=40)
     with pytest.raises(ValueError, match="paper"):
         write_pdf(pieces, tmp_path / "x.pdf", paper="a3")
 

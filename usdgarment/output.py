@@ -112,7 +112,7 @@ def write_outputs(
     g = result.garment
     with progress.stage("patterns"):
         patterns, packing = patterns_of(result)
-    # The printable files (mostly Python: the PDF's 50-odd tiles) are written on their own
+    # The printable files (mostly Python: the nesting, the PDF's sheets) are written on their own
     # thread while the folds are computed (mostly numpy, which lets go of the GIL).
     with ThreadPoolExecutor(1, thread_name_prefix="usdgarment-files") as files:
         written = files.submit(_pattern_files, patterns, outdir, result, fabric, pattern_options)
@@ -242,10 +242,7 @@ def check_patterns(options: Mapping[str, object]) -> dict:
     unknown = sorted(set(options) - set(PATTERN_OPTIONS))
     if unknown:
         raise InputError(f"unknown pattern option(s) {unknown}; known: {list(PATTERN_OPTIONS)}")
-    out = {
-        k: options.get(k, v) if options.get(k) is not None else v
-        for k, v in PATTERN_OPTIONS.items()
-    }
+    out = {k: v if options.get(k) is None else options[k] for k, v in PATTERN_OPTIONS.items()}
     if out["pieces"] not in ("pairs", "fold", "all"):
         raise InputError(f"--pieces must be pairs, fold or all, got {out['pieces']!r}")
     hem = float(out["hem"])
@@ -307,9 +304,17 @@ def _pattern_files(
                 piece, pattern=pt, kinds=edge_kinds(pt), panels=(other, piece.name)
             )
             write_svg(twin, outdir / "patterns" / f"{other}.svg")
-    sheets = write_pdf(
-        pieces, outdir / "patterns" / "all.pdf", paper=options["paper"], roll_cm=options["roll"]
-    )
+    try:
+        sheets = write_pdf(
+            pieces,
+            outdir / "patterns" / "all.pdf",
+            paper=options["paper"],
+            roll_cm=options["roll"],
+        )
+    except ValueError as error:
+        if options["roll"] is None:
+            raise
+        raise InputError(f"--roll {options['roll']:g}: {error}") from None
     write_dxf(pieces, outdir / "patterns" / "garment.dxf", style=result.sketch.name)
     (outdir / "textures").mkdir()
     write_checker(outdir / "textures" / "checker.png")

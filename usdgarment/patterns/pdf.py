@@ -25,6 +25,7 @@ _COLOURS = {"#000000": (0, 0, 0), "#404040": (64, 64, 64), "#b00000": (176, 0, 0
 
 PAPERS = {"a4": (210.0, 297.0), "letter": (215.9, 279.4)}  # portrait, mm
 GAP = 5.0  # between nested pieces, mm
+MAX_PAGE_MM = 5080.0  # 200 inches, the largest page Acrobat opens
 
 
 def sheet_grid(width_mm: float, height_mm: float, paper: str = "a4") -> tuple[int, int]:
@@ -170,6 +171,12 @@ def write_pdf(
             raise ValueError(f"roll_cm must be at least 30 cm, got {roll_cm}")
         drawings, marker = nested_layout(items, roll - 2 * MARGIN)
         height = marker.length + 2 * MARGIN
+        if height > MAX_PAGE_MM:
+            log.warning(
+                "the roll page is %.0f mm long; some PDF readers refuse pages over %.0f mm",
+                height,
+                MAX_PAGE_MM,
+            )
         pdf = _document(FPDF, (roll, height))
         pdf.add_page()
         _roll(pdf, drawings, roll, height, title)
