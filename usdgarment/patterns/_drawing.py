@@ -310,10 +310,10 @@ def _seam_labels(d: Drawing, piece: Piece, page) -> None:
     if piece.fold is not None:
         t = piece.fold[1] - piece.fold[0]
         t = t / np.linalg.norm(t)
-        inward = np.array([-t[1], t[0]])
-        if not piece.on_fold:  # the line crosses the piece: write beside it
-            inward = inward * 0.0
-        at = 0.5 * (piece.fold[0] + piece.fold[1]) + 1.5 * inward
+        inward = np.array([-t[1], t[0]])  # into the piece from a fold on its border
+        # (beside a line across the whole piece: the side away from the label)
+        side = 1.5 if piece.on_fold else -1.0 * np.sign(inward[0] or 1.0)
+        at = 0.5 * (piece.fold[0] + piece.fold[1]) + side * inward
         text = "CUT ON FOLD" if piece.on_fold else "fold line: may be cut on the fold"
         x, y = page(at)[0]
         d.texts.append(Text(float(x), float(y), 5.0, _upright(t), text))
@@ -413,6 +413,9 @@ def _centre(d: Drawing, piece: Piece, page) -> None:
         - (UV[F[:, 2], 0] - UV[F[:, 0], 0]) * (UV[F[:, 1], 1] - UV[F[:, 0], 1])
     )
     centroid = (A[:, None] * C).sum(0) / A.sum()
+    if piece.fold is not None and not piece.on_fold:
+        # The line of symmetry runs through the centroid: the grain and label go beside it.
+        centroid = centroid + [0.12 * pattern.size[0], 0.0]
     inside = C[np.argmin(np.linalg.norm(C - centroid, axis=1))]
     x, y = page(inside)[0]
     h = pattern.size[1] * MM_PER_CM
