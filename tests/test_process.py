@@ -42,6 +42,34 @@ def test_outdir_holds_the_contract_files(outdir):
     assert not [p for p in outdir.parent.iterdir() if p.name.startswith(".out.")]
 
 
+def test_dxf_audits_clean_and_each_block_is_its_svg(outdir):
+    import xml.etree.ElementTree as ET
+
+    from ezdxf import recover
+
+    doc, auditor = recover.readfile(str(outdir / "patterns" / "garment.dxf"))
+    assert not auditor.has_errors and not doc.audit().has_errors
+    blocks = [b for b in doc.blocks if not b.name.startswith("*")]
+    assert blocks
+    for block in blocks:
+        (cut,) = [e for e in block if e.dxftype() == "POLYLINE" and e.dxf.layer == "1"]
+        B = np.array([tuple(v.dxf.location)[:2] for v in cut.vertices])
+        root = ET.parse(outdir / "patterns" / f"{block.name}.svg").getroot()
+        ns = {"s": "http://www.w3.org/2000/svg"}
+        pts = root.find("s:g[@id='cut']/s:polygon", ns).get("points").split()
+        S = np.array([[float(v) for v in p.split(",")] for p in pts])
+
+        def length(P):
+            return np.linalg.norm(P - np.roll(P, -1, axis=0), axis=1).sum()
+
+        def area(P):
+            Q = np.roll(P, -1, axis=0)
+            return 0.5 * abs(np.sum(P[:, 0] * Q[:, 1] - Q[:, 0] * P[:, 1]))
+
+        assert abs(length(B) - length(S)) <= 0.1  # mm
+        assert abs(area(B) - area(S)) <= 1e-3 * area(S)
+
+
 def test_every_written_stage_validates(outdir):
     for name in ("garment.usda", "folds.usda", "scene.usda"):
         assert validate_stage(outdir / name) == [], name
