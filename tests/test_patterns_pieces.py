@@ -1,5 +1,6 @@
 """make_pieces: mirror pairs, cut on fold, border kinds and allowances, labels."""
 
+import dataclasses
 import xml.etree.ElementTree as ET
 
 import numpy as np
@@ -177,3 +178,26 @@ def test_hem_allowance_and_labels(tmp_path):
         make_pieces([pat], allowances={"hem": -1.0})
     with pytest.raises(ValueError, match="border kind"):
         make_pieces([pat], allowances={"sleeve": 1.0})
+
+
+def test_pair_sewn_along_a_straight_seam_is_one_piece_on_the_fold(tmp_path):
+    g = flat_garment(dart=False)  # "left" and "right" mirrored, sewn along x = 0
+    pats = [_flat(g, p, grain=[0.0, 1.0, 0.0]) for p in range(2)]
+    (pc,) = make_pieces(pats, pieces="fold")
+    assert pc.on_fold and pc.quantity == 1 and not pc.mirror
+    assert pc.panels == ("left", "right") and pc.cut_text == "cut 1 on fold"
+    assert "fold" in pc.kinds and "seam" not in pc.kinds
+    assert np.linalg.norm(pc.fold[1] - pc.fold[0]) == pytest.approx(12.0)
+    write_svg(pc, tmp_path / "pair.svg")
+    poly, texts = _svg_polygons(tmp_path / "pair.svg")
+    # No allowance along the fold (the right side of "left"), 1 cm elsewhere.
+    assert np.ptp(poly["cut"][:, 0]) == pytest.approx(np.ptp(poly["seam"][:, 0]) + 10.0)
+    assert "CUT ON FOLD" in texts
+    # A bent seam does not fold.
+    bent = [_flat(g, p, grain=[0.0, 1.0, 0.0]) for p in range(2)]
+    UV = bent[0].UV.copy()
+    seam = next(s for s in bent[0].segments if s.kind == "seam")
+    UV[seam.vertices[len(seam.vertices) // 2], 0] += 1.0
+    bent[0] = dataclasses.replace(bent[0], UV=UV)
+    (pc2,) = make_pieces(bent, pieces="fold")
+    assert not pc2.on_fold and pc2.cut_text == "cut 2 (mirror)"

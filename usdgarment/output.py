@@ -292,10 +292,17 @@ def _pattern_files(
     pieces = pieces_of(result, patterns, fabric, options)
     by_name = {pt.name: pt for pt in patterns}
     for piece in pieces:
-        if piece.on_fold:  # the panel's file shows the whole pattern and the fold line
+        if piece.on_fold:  # the panel's file shows the whole pattern (and the fold line)
             whole = by_name[piece.name]
+            pair = len(piece.panels) > 1  # folded along the seam joining its mirror partner
             piece = dataclasses.replace(
-                piece, pattern=whole, kinds=edge_kinds(whole), on_fold=False
+                piece,
+                pattern=whole,
+                kinds=edge_kinds(whole),
+                on_fold=False,
+                fold=None if pair else piece.fold,
+                quantity=2 if pair else piece.quantity,
+                mirror=pair,
             )
         write_svg(piece, outdir / "patterns" / f"{piece.name}.svg")
         for other in piece.panels[1:]:  # the mirror partner's file: the same piece

@@ -393,7 +393,9 @@ def label_lines(piece: Piece) -> list[str]:
     if piece.fabric:
         lines.append(f"fabric: {piece.fabric}")
     lines.append(piece.cut_text)
-    if len(piece.panels) > 1:
+    if len(piece.panels) > 1 and piece.on_fold:
+        lines.append(f"{' and '.join(piece.panels)} in one, unfolded")
+    elif len(piece.panels) > 1:
         lines.append(f"the same piece as {', '.join(piece.panels[1:])} (its mirror image)")
     allow = sorted(
         {f"{k} {piece.allowances[k]:.1f}" for k in piece.kinds if k not in ("dart", "fold")}

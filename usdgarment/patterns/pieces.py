@@ -10,6 +10,7 @@ panels' 3D shapes (x -> -x), classifies every free border by where it lies on th
 (``edge_kinds``) and gives each border its seam allowance by kind.
 """
 
+import dataclasses
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
@@ -184,7 +185,9 @@ def make_pieces(
         piece "cut 2 (mirror)" and the partner is left out; a panel symmetric about a
         straight line (``fold_half``) stays whole, with that line drawn as the one it may
         be cut on, "cut 1 (or on fold)". "fold": the same, but such a panel is its half,
-        "cut 1 on fold". "all": one whole piece per panel.
+        "cut 1 on fold", and a mirror pair sewn to each other along a straight seam
+        (``fold_along_seam``) is one panel "cut 1 on fold" about that seam. "all": one
+        whole piece per panel.
     allowances : seam allowance (cm) per border kind (``DEFAULT_ALLOWANCES`` for the rest).
     garment, size, fabric : label texts.
 
@@ -214,13 +217,16 @@ def make_pieces(
         if partner is not None:
             taken.add(partner)
             names = (pt.name, patterns[partner].name)
-        half = fold_half(pt) if pieces != "all" and partner is None else None
+        if partner is None:
+            half = fold_half(pt) if pieces != "all" else None
+        else:  # a pair sewn to each other along a straight seam: one piece on the fold
+            half = fold_along_seam(pt, patterns[partner].name) if pieces == "fold" else None
         shown = pt if half is None or pieces != "fold" else half[0]
         out.append(
             Piece(
                 pattern=shown,
-                quantity=2 if partner is not None else 1,
-                mirror=partner is not None,
+                quantity=2 if partner is not None and shown is pt else 1,
+                mirror=partner is not None and shown is pt,
                 panels=names,
                 kinds=edge_kinds(shown),
                 allowances=allow,
@@ -232,6 +238,41 @@ def make_pieces(
             )
         )
     return out
+
+
+def fold_along_seam(
+    pattern: Pattern, other: str, straight: float = FOLD_STRAIGHTNESS_CM
+) -> tuple[Pattern, NDArray[np.float64]] | None:
+    """``pattern`` with its seam to ``other`` (its mirror partner) turned into a fold.
+
+    When the outer-outline seam segment(s) joining panel ``other`` form one segment that is
+    straight within ``straight`` cm, the two panels are one piece cut on the fold along it:
+    the segment becomes kind "fold" (its points laid onto the chord) and the fold line's
+    ends (2,2) cm are returned with the pattern; None otherwise.
+    """
+    hits = [
+        i
+        for i, sg in enumerate(pattern.segments)
+        if sg.kind == "seam" and sg.other == other and sg.loop == 0
+    ]
+    if len(hits) != 1:
+        return None
+    sg = pattern.segments[hits[0]]
+    P = pattern.UV[sg.vertices]
+    chord = P[-1] - P[0]
+    length = np.linalg.norm(chord)
+    if length <= 0:
+        return None
+    n = np.array([-chord[1], chord[0]]) / length
+    off = (P - P[0]) @ n
+    if np.abs(off).max() > straight:
+        return None
+    UV = pattern.UV.copy()
+    UV[sg.vertices] -= off[:, None] * n
+    segments = list(pattern.segments)
+    segments[hits[0]] = Segment("fold", sg.vertices, sg.loop, sg.name)
+    folded = dataclasses.replace(pattern, UV=UV, segments=tuple(segments))
+    return folded, np.array([UV[sg.vertices[0]], UV[sg.vertices[-1]]])
 
 
 def fold_half(
