@@ -31,8 +31,10 @@ from usdgarment.scene import Scene
 
 __all__ = ["Garment", "Scene", "load", "make_garment", "process"]
 
-# Keywords of make_garment / process that configure the posed folds (Sec. 6.2).
+# Keywords of make_garment / process that configure the posed folds (Sec. 6.2) and the
+# pattern files.
 _FOLDS_KEYS = ("gravity", "sleeve_push", "bend_spread", "exact_pass")
+_PATTERN_KEYS = ("pieces", "hem", "paper", "roll")
 
 
 def load(path: str | Path) -> Scene:
@@ -75,10 +77,11 @@ class Garment:
     result : the pipeline's :class:`usdgarment.pipeline.Result` (meshes, metrics, body).
     """
 
-    def __init__(self, result: Result, *, fabric: str | None = None, folds=None):
+    def __init__(self, result: Result, *, fabric: str | None = None, folds=None, patterns=None):
         self.result = result
         self.fabric = fabric
         self.folds = dict(folds or {})
+        self.patterns = dict(patterns or {})
         self._patterns = None
         self._dressing = None
 
@@ -168,18 +171,23 @@ class Garment:
             Path(outdir),
             fabric=self.fabric,
             folds=self.folds,
+            patterns=self.patterns,
             progress=Progress(quiet=quiet),
         )
 
 
-def _split_options(options: Mapping[str, object]) -> tuple[dict, dict]:
+def _split_options(options: Mapping[str, object]) -> tuple[dict, dict, dict]:
+    """(folds options, pattern options, the rest) of make_garment's / process's keywords."""
     folds = {k: v for k, v in options.items() if k in _FOLDS_KEYS and v is not None}
-    rest = {k: v for k, v in options.items() if k not in _FOLDS_KEYS}
-    unknown = sorted(set(rest) - {"iterations", "fabric", "voxel", "quiet", "folds"})
+    patterns = {k: v for k, v in options.items() if k in _PATTERN_KEYS and v is not None}
+    rest = {k: v for k, v in options.items() if k not in _FOLDS_KEYS + _PATTERN_KEYS}
+    known = {"iterations", "fabric", "voxel", "quiet", "folds", "patterns"}
+    unknown = sorted(set(rest) - known)
     if unknown:
         raise TypeError(f"unknown option(s) {unknown}")
     folds.update(rest.pop("folds", None) or {})
-    return folds, rest
+    patterns.update(rest.pop("patterns", None) or {})
+    return folds, patterns, rest
 
 
 def make_garment(scene: Scene | str | Path, sketch: str | None = None, **options) -> Garment:
@@ -192,7 +200,8 @@ def make_garment(scene: Scene | str | Path, sketch: str | None = None, **options
     options : ``iterations`` and ``fabric`` (override the sketch's), ``voxel`` (distance
         field, cm), ``quiet`` (default True: no progress on stderr), and the folds options
         ``gravity``, ``sleeve_push``, ``bend_spread``, ``exact_pass`` (see
-        :class:`usdgarment.dress.Dressing`).
+        :class:`usdgarment.dress.Dressing`), and the pattern files' ``pieces``, ``hem``,
+        ``paper``, ``roll`` (as the command line's ``--pieces`` ...).
 
     Example
     -------
@@ -201,10 +210,11 @@ def make_garment(scene: Scene | str | Path, sketch: str | None = None, **options
     >>> g.panels                                          # doctest: +SKIP
     ['left_front', 'right_front']
     """
-    from usdgarment.output import check_folds
+    from usdgarment.output import check_folds, check_patterns
 
-    folds, rest = _split_options(options)
+    folds, patterns, rest = _split_options(options)
     check_folds(folds)
+    check_patterns(patterns)
     path = None
     if not isinstance(scene, Scene):
         path = Path(scene)
@@ -218,7 +228,7 @@ def make_garment(scene: Scene | str | Path, sketch: str | None = None, **options
         progress=Progress(quiet=bool(rest.get("quiet", True))),
         input_path=path,
     )
-    return Garment(result, fabric=rest.get("fabric"), folds=folds)
+    return Garment(result, fabric=rest.get("fabric"), folds=folds, patterns=patterns)
 
 
 def process(input: str | Path | None, outdir: str | Path, **options) -> dict:
@@ -226,12 +236,13 @@ def process(input: str | Path | None, outdir: str | Path, **options) -> dict:
 
     ``options``: ``iterations``, ``fabric``, ``sketch``, ``quiet`` (default False) and the
     folds options (``gravity``, ``sleeve_push``, ``bend_spread``, ``exact_pass``, or a
-    ``folds`` dict of them).
+    ``folds`` dict of them) and the pattern options (``pieces``, ``hem``, ``paper``,
+    ``roll``, or a ``patterns`` dict).
     """
     from usdgarment.pipeline import process as run_process
 
     sketch = options.pop("sketch", None)
-    folds, rest = _split_options(options)
+    folds, patterns, rest = _split_options(options)
     return run_process(
         Path(input) if input is not None else None,
         Path(outdir),
@@ -240,4 +251,5 @@ def process(input: str | Path | None, outdir: str | Path, **options) -> dict:
         sketch=sketch,
         quiet=bool(rest.get("quiet", False)),
         folds=folds,
+        patterns=patterns,
     )

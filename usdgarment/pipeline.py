@@ -238,22 +238,28 @@ def process(
     sketch: str | None = None,
     quiet: bool = False,
     folds: Mapping[str, object] | None = None,
+    patterns: Mapping[str, object] | None = None,
 ) -> dict:
     """Run the whole job and write OUTDIR (see README); return the report.
 
-    ``folds``: options of the posed folds (``usdgarment.output.FOLDS_OPTIONS``), checked
-    before any work.
+    ``folds``: options of the posed folds (``usdgarment.output.FOLDS_OPTIONS``);
+    ``patterns``: options of the pattern files (``usdgarment.output.PATTERN_OPTIONS``);
+    both checked before any work.
     """
-    from usdgarment.output import check_folds
+    from usdgarment.output import check_folds, check_patterns
 
     folds = dict(folds or {})
     check_folds(folds)
+    patterns = dict(patterns or {})
+    check_patterns(patterns)
     progress = Progress(quiet=quiet)
     _check_outdir(Path(outdir))
     result = run(
         input_path, iterations=iterations, sketch=sketch, fabric=fabric, progress=progress
     )
-    return write_result(result, outdir, fabric=fabric, folds=folds, progress=progress)
+    return write_result(
+        result, outdir, fabric=fabric, folds=folds, patterns=patterns, progress=progress
+    )
 
 
 def _check_outdir(outdir: Path) -> None:
@@ -267,14 +273,20 @@ def write_result(
     *,
     fabric: str | None = None,
     folds: Mapping[str, object] | None = None,
+    patterns: Mapping[str, object] | None = None,
     progress: Progress | None = None,
 ) -> dict:
     """Write every output of ``result`` into ``outdir`` through a temporary folder beside
-    it, moved into place at the end (never a partial OUTDIR); return the report."""
-    from usdgarment.output import check_folds, write_outputs
+    it, moved into place at the end (never a partial OUTDIR); return the report.
+
+    ``folds`` and ``patterns``: the options of ``process`` (``FOLDS_OPTIONS``,
+    ``PATTERN_OPTIONS`` of ``usdgarment.output``)."""
+    from usdgarment.output import check_folds, check_patterns, write_outputs
 
     folds = dict(folds or {})
     check_folds(folds)
+    patterns = dict(patterns or {})
+    check_patterns(patterns)
     progress = progress or Progress(quiet=True)
     outdir = Path(outdir)
     _check_outdir(outdir)
@@ -282,7 +294,9 @@ def write_result(
     tmp = Path(tempfile.mkdtemp(prefix=f".{outdir.name}.tmp.", dir=outdir.parent))
     make_shareable(tmp)
     try:
-        report = write_outputs(result, tmp, fabric=fabric, progress=progress, folds=folds)
+        report = write_outputs(
+            result, tmp, fabric=fabric, progress=progress, folds=folds, patterns=patterns
+        )
         _atomic_replace(tmp, outdir)
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
