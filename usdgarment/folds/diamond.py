@@ -55,6 +55,11 @@ def fabric_lambda(R0: ArrayLike, n0: ArrayLike) -> float | NDArray[np.float64]:
     Raises
     ------
     ValueError if R0 is not positive or n0 is not an integer >= 2.
+
+    Example
+    -------
+    >>> round(fabric_lambda(5.0, 6), 4)   # a 5 cm cylinder that buckles into 6 diamonds
+    0.2996
     """
     R0a = _positive(R0, "R0")
     n0a = np.asarray(n0, dtype=np.float64)
@@ -83,6 +88,12 @@ def diamond_count(lam: ArrayLike, R: ArrayLike) -> int | NDArray[np.int64]:
     ValueError if lam or R is not positive, if ``lam / sqrt(R) >= 2`` (Eq. 8 has no
     solution: the arccos argument is <= -1) or if n < 2 (``lam / sqrt(R) > 1``: the
     cylinder is too thin for this fabric to form two diamonds).
+
+    Example
+    -------
+    >>> lam = fabric_lambda(5.0, 6)
+    >>> diamond_count(lam, 5.0), diamond_count(lam, 10.0)   # the measurement, a wider one
+    (6, 7)
     """
     lama = _positive(lam, "lam")
     Ra = _positive(R, "R")
@@ -124,6 +135,12 @@ def diamond_size(
     Raises
     ------
     ValueError as :func:`diamond_count`.
+
+    Example
+    -------
+    >>> n, a, b = diamond_size(fabric_lambda(5.0, 6), 10.0)
+    >>> n, round(a, 3), round(b, 3)
+    (7, 8.678, 0.947)
     """
     n = diamond_count(lam, R)
     Ra = np.asarray(R, dtype=np.float64)
