@@ -253,19 +253,18 @@ def test_bake_of_a_written_scene_gives_its_folds(outdir, tmp_path):
 
 
 def test_bake_of_a_scene_without_its_input_is_an_input_error(outdir, tmp_path):
-    """A scene moved without the stage it was made from: exit 2 naming the scene."""
-    garment = Usd.Stage.Open(str(outdir / "garment.usda"))
-    settings = dict(garment.GetDefaultPrim().GetCustomDataByKey("usdgarment"))
-    copy = tmp_path / "garment.usda"
-    copy.write_bytes((outdir / "garment.usda").read_bytes())
-    moved = Usd.Stage.Open(str(copy))
-    moved.GetDefaultPrim().SetCustomDataByKey(
-        "usdgarment", {**settings, "input": str(tmp_path / "gone.usda")}
-    )
-    moved.Save()
-    with pytest.raises(InputError, match="gone.usda is gone") as error:
-        bake(copy, tmp_path / "frames", (1, 1), quiet=True)
-    assert error.value.file == str(copy)
+    """A scene moved without the stage it was made from (whose mannequin poses the
+    garment): exit 2 naming the recorded garment."""
+    for name in ("garment.usda", "dressing.usdc"):
+        (tmp_path / name).write_bytes((outdir / name).read_bytes())
+    layer = Sdf.Layer.FindOrOpen(str(tmp_path / "dressing.usdc"))
+    data = dict(layer.customLayerData["usdgarment"])
+    data["settings"] = {**dict(data["settings"]), "input": str(tmp_path / "gone.usda")}
+    layer.customLayerData = {"usdgarment": data}
+    layer.Save()
+    with pytest.raises(InputError, match="gone.usda.* is gone") as error:
+        bake(tmp_path / "garment.usda", tmp_path / "frames", (1, 1), quiet=True)
+    assert error.value.file == str(tmp_path / "dressing.usdc")
 
 
 def test_outputs_are_readable_by_the_studio(outdir, tmp_path):

@@ -1,17 +1,29 @@
-"""``usdgarment bake`` and ``usdgarment assemble``: folds baked per frame, the way farm
-caches are stored, then joined into value clips (Sec. 6.2 per pose, USD value clips).
+"""``usdgarment bake`` and ``usdgarment assemble``: the approved garment's folds baked per
+frame, the way farm caches are stored, then joined into value clips (Sec. 6.2 per pose,
+USD value clips).
 
-``bake`` takes an input stage, or the ``scene.usda`` (or ``garment.usda``) of a
-``process`` run, whose input and settings it then uses (recorded in the garment's custom
-data), so a farm bakes the scene that was approved. It runs the garment stages once, then
-writes one layer per pose time code in the frame range (``folds.0003.usdc``:
-/Garment/Folds.points and extent at that time code), each written atomically so parallel
-jobs can share a folder. ``assemble`` writes a ``folds.usda``
-that reads them through template clips; composed over ``garment.usda`` it gives the same
-points as the single-pass ``folds.usda`` of ``process``.
+``bake`` of a ``process`` output (its ``scene.usda``, ``garment.usda``, ``dressing.usdc``
+or the OUTDIR itself) poses the garment recorded in ``OUTDIR/dressing.usdc``
+(:mod:`usdgarment.usd.dressing`): sketch, develop and flatten are never run again, so
+every job of a farm, on any machine, bakes the garment that was approved, whatever became
+of the input's strokes since. Only the body is read again from the input stage (its rest
+mesh must be the one the garment was fitted to; its animation may have changed), and its
+distance field comes from the cache or is rebuilt (a pure function of the body). ``bake``
+of a raw input stage still works: it says so on stderr and processes it first.
+
+Each pose time code in the frame range becomes one layer (``folds.0003.usdc``:
+/Garment/Folds.points and extent at that time code), written atomically so parallel jobs
+can share a folder; the frames of one garment are byte-identical however they are spread
+over processes and machines (:mod:`usdgarment.farm`: Dask, OpenCue). ``assemble`` writes a
+``folds.usda`` that reads them through template clips; composed over ``garment.usda`` it
+gives the same points as the single-pass ``folds.usda`` of ``process``.
 """
 
+from __future__ import annotations
+
+import logging
 from collections.abc import Mapping
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -19,6 +31,8 @@ import numpy as np
 from usdgarment._files import replacing
 from usdgarment.errors import InputError
 from usdgarment.progress import Progress
+
+log = logging.getLogger(__name__)
 
 
 def parse_frames(text: str) -> tuple[float, float]:
@@ -33,9 +47,177 @@ def parse_frames(text: str) -> tuple[float, float]:
             raise ValueError(text)
     except ValueError:
         raise InputError(f"--frames must look like 1-24 or 5, got {text!r}") from None
+    if not (np.isfinite(a) and np.isfinite(b)):
+        raise InputError(f"--frames must be finite, got {text!r}")
     if b < a:
         raise InputError(f"--frames {text}: the end comes before the start")
     return a, b
+
+
+@dataclass(eq=False)
+class ApprovedGarment:
+    """A garment ready to pose: what every bake job needs, and nothing of the sketch.
+
+    Attributes
+    ----------
+    dressing : the :class:`usdgarment.dress.Dressing` (its body and distance field set).
+    settings : what made it (input, sketch, iterations, fabric, folds options): each
+        baked frame's ``customLayerData["usdgarment"]``.
+    source : the file it was read from (a dressing layer, or the input it was made from).
+    """
+
+    dressing: object
+    settings: dict
+    source: str
+
+    @property
+    def times(self) -> np.ndarray:
+        """(T,) the mannequin's pose time codes."""
+        return self.dressing.body.times
+
+    def frame_indices(self, frames: tuple[float, float]) -> np.ndarray:
+        """Indices of the pose time codes in ``frames`` (inclusive); InputError when there
+        is none or one is not a whole frame."""
+        body = self.dressing.body
+        times = body.times
+        chosen = np.flatnonzero((times >= frames[0]) & (times <= frames[1]))
+        if len(chosen) == 0:
+            raise InputError(
+                f"no pose time code of the mannequin lies in {frames[0]:g}-{frames[1]:g} "
+                f"(it has {_ranges(times)})",
+                file=body.file,
+                prim=body.skeleton_prim,
+            )
+        bad = [float(times[k]) for k in chosen if float(times[k]) != round(float(times[k]))]
+        if bad:
+            raise InputError(f"time codes {bad} are not whole frames", file=body.file)
+        return chosen
+
+    def bake(self, indices, outdir: Path) -> list[Path]:
+        """Pose ``indices`` and write one frame layer each into ``outdir`` (atomically:
+        a reader never sees a partial frame); return the files in order."""
+        from usdgarment.usd.clips import FRAME_FILE
+        from usdgarment.usd.write_garment import write_folds
+
+        outdir = Path(outdir)
+        outdir.mkdir(parents=True, exist_ok=True)
+        written = []
+        for k in indices:
+            t = float(self.times[k])
+            path = outdir / FRAME_FILE.format(int(round(t)))
+            points = self.dressing.pose(int(k))
+            with replacing(path, f".{path.stem}.", path.suffix) as tmp:
+                write_folds(tmp, np.array([t]), points[None], custom=self.settings)
+            written.append(path)
+        return written
+
+
+def recorded_dressing(path: Path) -> Path | None:
+    """The ``dressing.usdc`` of a ``process`` output named by ``path`` (its OUTDIR,
+    ``scene.usda``, ``garment.usda`` or the dressing layer itself); None for any other
+    stage (an input). InputError for a process output whose dressing layer is missing."""
+    from usdgarment.usd import read_garment_settings
+    from usdgarment.usd.dressing import DRESSING_FILE
+
+    path = Path(path)
+    if path.is_dir():
+        if (path / DRESSING_FILE).is_file():
+            return path / DRESSING_FILE
+        raise InputError(f"no {DRESSING_FILE} in this folder (not a process OUTDIR)", file=path)
+    if path.name == DRESSING_FILE:
+        return path
+    if not path.is_file():
+        raise InputError("no such file", file=str(path))
+    if read_garment_settings(path) is None:
+        return None
+    dressing = path.parent / DRESSING_FILE
+    if not dressing.is_file():
+        raise InputError(
+            f"this garment has no {DRESSING_FILE} beside it (written before garments were "
+            "recorded, or moved without it); run usdgarment process again",
+            file=str(path),
+        )
+    return dressing
+
+
+def load_garment(path: Path, *, progress: Progress | None = None) -> ApprovedGarment:
+    """The approved garment recorded by ``process`` (see :func:`recorded_dressing`):
+    the Dressing read from its layer, the body read again from the input stage (checked
+    against the recorded fingerprint), the distance field from the cache or rebuilt.
+
+    Raises
+    ------
+    InputError
+        No recorded garment, its input stage gone, or a mannequin whose rest mesh is no
+        longer the one the garment was fitted to.
+    """
+    from usdgarment.body import cached_distance_field
+    from usdgarment.output import body_fingerprint
+    from usdgarment.pipeline import cache_dir
+    from usdgarment.usd import open_stage, read_body
+    from usdgarment.usd.dressing import read_dressing, read_dressing_info
+
+    progress = progress or Progress(quiet=True)
+    dressing_path = recorded_dressing(Path(path))
+    if dressing_path is None:
+        raise InputError(
+            "no approved garment recorded here (an input stage); run usdgarment process "
+            "INPUT -o OUTDIR and bake OUTDIR/scene.usda",
+            file=str(path),
+        )
+    info = read_dressing_info(dressing_path)
+    settings, recorded = info.get("settings", {}), info.get("body", {})
+    source = settings.get("input", "")
+    if not source or not Path(source).is_file():
+        raise InputError(
+            f"the input stage the garment was made from ({source or 'not recorded'}) is gone; "
+            "its mannequin is needed to pose the garment",
+            file=str(dressing_path),
+        )
+    with progress.stage("read", f"mannequin of {source}"):
+        body = read_body(open_stage(source), body_prim=recorded.get("prim") or None)
+    if body_fingerprint(body) != recorded.get("fingerprint"):
+        raise InputError(
+            f"the mannequin {body.prim} is no longer the one the garment was fitted to (its "
+            "rest points, triangles or skin weights changed); run usdgarment process again",
+            file=source,
+            prim=body.prim,
+        )
+    voxel = float(info.get("voxel", 1.0))
+    with progress.stage("distance field", f"{voxel:g} cm voxels"):
+        field = cached_distance_field(body.points, body.faces, voxel, cache_dir=cache_dir())
+    with progress.stage("garment", str(dressing_path)):
+        dressing = read_dressing(dressing_path, body=body, field=field)
+    return ApprovedGarment(dressing, settings, str(dressing_path))
+
+
+def garment_of_input(
+    input_path: Path | None,
+    *,
+    iterations: int | None = None,
+    sketch: str | None = None,
+    fabric: str | None = None,
+    folds: Mapping[str, object] | None = None,
+    progress: Progress | None = None,
+) -> ApprovedGarment:
+    """Run sketch, develop and flatten on a raw input stage and set up its Dressing, as
+    ``process`` does (what ``bake INPUT`` poses)."""
+    from usdgarment.output import check_folds, dressing_of, patterns_of, settings_of
+    from usdgarment.pipeline import run
+
+    progress = progress or Progress(quiet=True)
+    folds = dict(folds or {})
+    check_folds(folds)
+    result = run(
+        input_path, iterations=iterations, sketch=sketch, fabric=fabric, progress=progress
+    )
+    with progress.stage("patterns"):
+        patterns, _ = patterns_of(result)
+    with progress.stage("folds setup"):
+        dressing = dressing_of(result, patterns, fabric, **folds)
+    return ApprovedGarment(
+        dressing, settings_of(result, fabric, folds), str(Path(result.input).resolve())
+    )
 
 
 def bake(
@@ -48,91 +230,131 @@ def bake(
     sketch: str | None = None,
     quiet: bool = False,
     folds: Mapping[str, object] | None = None,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    chunk: int | None = None,
 ) -> list[Path]:
     """Bake the folds of every pose time code in ``frames`` into ``outdir``; return the files.
 
-    ``folds``: the folds options (as for ``process``, whose folds these frames then equal).
+    ``input_path``: a ``process`` output (see :func:`recorded_dressing`): its recorded
+    garment is posed; or an input stage (default: the bundled skirt), processed first.
+    ``iterations``, ``fabric``, ``sketch``, ``folds``: as for ``process`` (for a process
+    output they must agree with what it recorded). ``workers`` / ``scheduler``: spread
+    chunks of ``chunk`` frames over an embedded Dask cluster of that many processes / the
+    Dask scheduler at that address (:func:`usdgarment.farm.bake_on_dask`); neither: bake
+    in this process. The frames are the same bytes either way.
     """
-    from usdgarment.output import check_folds, dressing_of, patterns_of, settings_of
-    from usdgarment.pipeline import run
-    from usdgarment.usd.clips import FRAME_FILE
-    from usdgarment.usd.write_garment import write_folds
-
-    folds = dict(folds or {})
-    if input_path is not None:
-        input_path, iterations, sketch, fabric, folds = _from_scene(
-            Path(input_path), iterations, sketch, fabric, folds
-        )
-    check_folds(folds)
     progress = Progress(quiet=quiet)
-    result = run(
-        input_path, iterations=iterations, sketch=sketch, fabric=fabric, progress=progress
-    )
-    times = result.body.times
-    chosen = np.flatnonzero((times >= frames[0]) & (times <= frames[1]))
-    if len(chosen) == 0:
-        raise InputError(
-            f"no pose time code of the mannequin lies in {frames[0]:g}-{frames[1]:g} "
-            f"(it has {', '.join(f'{t:g}' for t in times)})",
-            file=result.body.file,
-            prim=result.body.skeleton_prim,
+    folds = dict(folds or {})
+    if scheduler is not None:
+        from usdgarment.farm.dask_bake import scheduler_address
+
+        scheduler = scheduler_address(scheduler)
+    if workers is not None and workers < 1:
+        raise InputError(f"--workers must be at least 1, got {workers}")
+    if chunk is not None and chunk < 1:
+        raise InputError(f"--chunk must be at least 1, got {chunk}")
+    recorded = None
+    if input_path is not None:
+        recorded = recorded_dressing(Path(input_path))
+    if recorded is not None:
+        garment = load_garment(recorded, progress=progress)
+        _check_agrees(garment, recorded, iterations, sketch, fabric, folds)
+    else:
+        shown = input_path if input_path is not None else "the bundled skirt"
+        log.warning(
+            "%s is an input stage, not a process output: processing it first (sketch, "
+            "develop, flatten); bake OUTDIR/scene.usda of usdgarment process to bake an "
+            "approved garment",
+            shown,
         )
-    bad = [float(times[k]) for k in chosen if float(times[k]) != round(float(times[k]))]
-    if bad:
-        raise InputError(f"time codes {bad} are not whole frames", file=result.body.file)
-    with progress.stage("patterns"):
-        patterns, _ = patterns_of(result)
-    with progress.stage("folds setup"):
-        dressing = dressing_of(result, patterns, fabric, **folds)
-    settings = settings_of(result, fabric, folds)
+        garment = garment_of_input(
+            input_path,
+            iterations=iterations,
+            sketch=sketch,
+            fabric=fabric,
+            folds=folds,
+            progress=progress,
+        )
+    indices = garment.frame_indices(frames)
     outdir = Path(outdir)
-    outdir.mkdir(parents=True, exist_ok=True)
-    written = []
-    with progress.stage("bake", f"{len(chosen)} frames"):
-        for k in chosen:
-            t = float(times[k])
-            path = outdir / FRAME_FILE.format(int(round(t)))
-            with replacing(path, f".{path.stem}.", path.suffix) as tmp:
-                write_folds(tmp, np.array([t]), dressing.pose(int(k))[None], custom=settings)
-            written.append(path)
+    if outdir.exists() and not outdir.is_dir():
+        raise InputError("the output of bake must be a folder of frames", file=str(outdir))
+    if workers is not None or scheduler is not None:
+        from usdgarment.farm import bake_on_dask
+
+        source = recorded if recorded is not None else garment
+        written = bake_on_dask(
+            source,
+            garment.times[indices],
+            outdir,
+            workers=workers,
+            scheduler=scheduler,
+            chunk=chunk,
+            progress=progress,
+        )
+    else:
+        with progress.stage("bake", f"{len(indices)} frames"):
+            written = garment.bake(indices, outdir)
     progress.say(f"baked {len(written)} frames into {outdir}")
     return written
 
 
-def _from_scene(path, iterations, sketch, fabric, folds):
-    """For a ``scene.usda`` (or ``garment.usda``) written by ``process``: its input stage
-    and the settings that made it (what is given on the command line wins), so the baked
-    frames are that scene's folds. Any other stage is returned as it is."""
-    from usdgarment.usd import read_garment_settings
-
-    settings = read_garment_settings(path) if path.is_file() else None
-    if settings is None:
-        return path, iterations, sketch, fabric, folds
-    source = settings.get("input")
-    if not source:
+def _check_agrees(garment, path, iterations, sketch, fabric, folds) -> None:
+    """InputError when options given to ``bake`` of a process output differ from what the
+    approved garment was made with (a different garment needs ``process`` again)."""
+    s = garment.settings
+    wrong = []
+    if iterations is not None and iterations != s.get("iterations"):
+        wrong.append(f"--iterations {iterations} (recorded {s.get('iterations')})")
+    prim = str(s.get("sketch", ""))
+    if sketch is not None and sketch not in (prim, prim.rsplit("/", 1)[-1]):
+        wrong.append(f"--sketch {sketch} (recorded {prim})")
+    if fabric is not None and fabric != s.get("fabric"):
+        wrong.append(f"--fabric {fabric} (recorded {s.get('fabric')})")
+    recorded_folds = s.get("folds", {})
+    for name, value in folds.items():
+        if recorded_folds.get(name) != value:
+            flag = "--" + name.replace("_", "-")
+            wrong.append(f"{flag} {value} (recorded {recorded_folds.get(name)})")
+    if wrong:
         raise InputError(
-            "this garment was written without the path of its input stage; bake the input",
+            "the approved garment was made otherwise: " + "; ".join(wrong) + ". Leave these "
+            "options out to bake it, or run usdgarment process again with them",
             file=str(path),
         )
-    if not Path(source).is_file():
-        raise InputError(f"its input stage {source} is gone", file=str(path))
-    return (
-        Path(source),
-        settings["iterations"] if iterations is None else iterations,
-        settings["sketch"] if sketch is None else sketch,
-        settings["fabric"] if fabric is None else fabric,
-        {**settings.get("folds", {}), **folds},
-    )
 
 
-def assemble(folder: Path, out_path: Path | None = None, *, quiet: bool = False) -> Path:
+def _ranges(times) -> str:
+    """Time codes as short ranges: ``0-9`` or ``0, 2, 5``."""
+    t = [float(x) for x in times]
+    if len(t) > 2 and all(b - a == 1.0 for a, b in zip(t, t[1:], strict=False)):
+        return f"{t[0]:g}-{t[-1]:g}"
+    return ", ".join(f"{x:g}" for x in t)
+
+
+def assemble(
+    folder: Path,
+    out_path: Path | None = None,
+    *,
+    quiet: bool = False,
+    frames: tuple[float, float] | None = None,
+) -> Path:
     """Join the per-frame layers of ``folder`` into value clips at ``out_path``
-    (default ``folder/folds.usda``)."""
+    (default ``folder/folds.usda``). ``frames``: the range that must all be there (every
+    whole frame in it; default: those found)."""
     from usdgarment.usd.clips import assemble_clips
 
     folder = Path(folder)
     if not folder.is_dir():
         raise InputError(f"{folder} is not a folder of baked frames")
-    out = assemble_clips(folder, Path(out_path) if out_path else folder / "folds.usda")
+    wanted = None
+    if frames is not None:
+        wanted = list(range(int(np.ceil(frames[0])), int(np.floor(frames[1])) + 1))
+        if not wanted:
+            raise InputError(f"--frames {frames[0]:g}-{frames[1]:g} holds no whole frame")
+    out = assemble_clips(
+        folder, Path(out_path) if out_path else folder / "folds.usda", frames=wanted
+    )
     Progress(quiet=quiet).say(f"wrote {out}")
     return out

@@ -1,4 +1,4 @@
-"""The ``usdgarment`` command line: process, inspect, folds-demo.
+"""The ``usdgarment`` command line: process, inspect, folds-demo, bake, assemble, opencue.
 
 Exit status: 0 done; 2 bad input (one message naming the file and the prim path at
 fault); 1 an internal error.
@@ -6,6 +6,7 @@ fault); 1 an internal error.
 
 import argparse
 import logging
+import os
 import sys
 from pathlib import Path
 
@@ -56,11 +57,54 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--fabric", default=None)
     p.add_argument("--sketch", default=None)
     p.add_argument("-q", "--quiet", action="store_true")
+    farm = p.add_mutually_exclusive_group()
+    farm.add_argument(
+        "--workers",
+        type=int,
+        nargs="?",
+        const=0,
+        default=None,
+        metavar="N",
+        help="spread chunks of frames over a local Dask cluster of N worker processes "
+        "(N left out: the cores)",
+    )
+    farm.add_argument(
+        "--scheduler",
+        default=None,
+        metavar="tcp://HOST:PORT",
+        help="spread chunks of frames over the workers of a running Dask scheduler",
+    )
+    p.add_argument(
+        "--chunk", type=int, default=None, metavar="K", help="frames per Dask task (auto)"
+    )
     _folds_arguments(p)
 
     p = sub.add_parser("assemble", help="join baked frames into value clips (folds.usda)")
     p.add_argument("folder", type=Path, help="folder written by bake")
     p.add_argument("-o", "--output", type=Path, default=None, help="default FOLDER/folds.usda")
+    p.add_argument("--frames", default=None, help="range that must all be there, e.g. 1-24")
+    p.add_argument("-q", "--quiet", action="store_true")
+
+    p = sub.add_parser(
+        "opencue", help="write an OpenCue job that bakes a processed scene (bake, assemble)"
+    )
+    p.add_argument("scene", type=Path, help="the scene.usda (or OUTDIR) of a process run")
+    p.add_argument("--frames", required=True, help="frame range, e.g. 1-240")
+    p.add_argument("--chunk", type=int, default=24, metavar="K", help="frames per task (24)")
+    p.add_argument("-o", "--output", type=Path, required=True, help="job file (job.xml)")
+    p.add_argument(
+        "--frames-dir", type=Path, default=None, help="the frames' folder (OUTDIR/frames)"
+    )
+    p.add_argument(
+        "--command",
+        dest="command_prefix",
+        default="usdgarment",
+        help="how render nodes run usdgarment (default: usdgarment)",
+    )
+    p.add_argument("--name", default=None, help="job name (usdgarment-bake-<OUTDIR>)")
+    p.add_argument("--show", default=None)
+    p.add_argument("--shot", default=None)
+    p.add_argument("--submit", action="store_true", help="launch it on the configured Cuebot")
     p.add_argument("-q", "--quiet", action="store_true")
 
     sub.add_parser("fabrics", help="list the fabric library")
@@ -144,12 +188,35 @@ def _run(args: argparse.Namespace) -> int:
             sketch=args.sketch,
             quiet=args.quiet,
             folds=_folds_options(args),
+            workers=None if args.workers is None else (args.workers or os.cpu_count() or 1),
+            scheduler=args.scheduler,
+            chunk=args.chunk,
         )
         return 0
     if args.command == "assemble":
-        from usdgarment.bake import assemble
+        from usdgarment.bake import assemble, parse_frames
 
-        assemble(args.folder, args.output, quiet=args.quiet)
+        frames = parse_frames(args.frames) if args.frames else None
+        assemble(args.folder, args.output, quiet=args.quiet, frames=frames)
+        return 0
+    if args.command == "opencue":
+        from usdgarment.bake import parse_frames
+        from usdgarment.farm import opencue_job
+        from usdgarment.progress import Progress
+
+        opencue_job(
+            args.scene,
+            parse_frames(args.frames),
+            args.chunk,
+            args.output,
+            frames_dir=args.frames_dir,
+            command=args.command_prefix,
+            name=args.name,
+            show=args.show,
+            shot=args.shot,
+            submit=args.submit,
+            progress=Progress(quiet=args.quiet),
+        )
         return 0
     if args.command == "fabrics":
         from usdgarment.folds import fabric, fabric_names

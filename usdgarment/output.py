@@ -3,7 +3,9 @@
 ``garment.usda`` (surface with pattern UVs and panel subsets, pattern outlines, folds
 mesh, checker material), ``folds.usda`` (folds points per pose), ``scene.usda``
 (mannequin + garment + folds), ``patterns/<panel>.svg`` and ``patterns/all.pdf``,
-``textures/checker.png`` and ``report.json``.
+``textures/checker.png``, ``report.json`` and ``dressing.usdc`` (the posing state of the
+garment, referenced by nothing, from which ``bake`` poses it again:
+:mod:`usdgarment.usd.dressing`).
 """
 
 import os
@@ -107,7 +109,9 @@ def write_outputs(
     with ThreadPoolExecutor(1, thread_name_prefix="usdgarment-files") as files:
         written = files.submit(_pattern_files, patterns, outdir)
         with progress.stage("folds", f"{len(result.body.times)} poses"):
-            folds_mesh, folds_points, pose_rows = _folds(result, patterns, packing, fabric, folds)
+            folds_mesh, folds_points, pose_rows = _folds(
+                result, patterns, packing, fabric, folds, record=outdir
+            )
         with progress.stage("patterns", "files"):
             written.result()
     folds_times = result.body.times
@@ -223,6 +227,37 @@ def settings_of(result: Result, fabric: str | None, folds: Mapping[str, object])
     }
 
 
+def recording_of(result: Result, fabric: str | None, folds: Mapping[str, object]) -> dict:
+    """What ``dressing.usdc`` records beside the Dressing (its customLayerData): the
+    settings (:func:`settings_of`, each baked frame's custom data), the body's file,
+    prim and :func:`body_fingerprint`, and the distance field's voxel (cm)."""
+    body = result.body
+    return {
+        "settings": settings_of(result, fabric, folds),
+        "body": {
+            "file": str(Path(body.file).resolve()) if body.file else "",
+            "prim": body.prim,
+            "fingerprint": body_fingerprint(body),
+        },
+        "voxel": float(result.field.voxel),
+    }
+
+
+def body_fingerprint(body) -> str:
+    """SHA-256 (hex) of what a recorded garment was fitted to: the body's rest points,
+    triangles, joints, skin weights and bind transforms (not its animation, which a bake
+    may change)."""
+    import hashlib
+
+    key = hashlib.sha256()
+    for name in ("points", "faces", "joint_indices", "joint_weights", "bind_transforms"):
+        a = np.ascontiguousarray(getattr(body, name))
+        key.update(f"{name}{a.dtype.str}{a.shape}".encode())
+        key.update(a.tobytes())
+    key.update("\n".join(body.joint_names).encode())
+    return key.hexdigest()
+
+
 def _pattern_files(patterns: list[Pattern], outdir: Path) -> None:
     """patterns/*.svg, patterns/all.pdf and textures/checker.png."""
     (outdir / "patterns").mkdir()
@@ -265,14 +300,26 @@ def _folds(
     packing: Packing,
     fabric: str | None,
     options: Mapping[str, object],
+    *,
+    record: Path | None = None,
 ):
     """The buckling mesh fitted to the patterns (Sec. 6.1) and posed for every pose of the
-    mannequin (Sec. 6.2), with the independent penetration check of each pose."""
+    mannequin (Sec. 6.2), with the independent penetration check of each pose.
+
+    ``record``: a folder where the Dressing is written (``dressing.usdc``) before its
+    first pose, so that ``bake`` poses this garment again."""
     from usdgarment.dress import penetration
+    from usdgarment.usd.dressing import DRESSING_FILE, write_dressing
     from usdgarment.usd.write_garment import MeshOutput
 
     body = result.body
     dressing = dressing_of(result, patterns, fabric, **options)
+    if record is not None:
+        write_dressing(
+            Path(record) / DRESSING_FILE,
+            dressing,
+            custom=recording_of(result, fabric, options),
+        )
     F = dressing.faces
     st = dressing.st(packing)
     rest = dressing.pose(0)
