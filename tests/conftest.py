@@ -46,3 +46,31 @@ def test_body_stage(tmp_path_factory: pytest.TempPathFactory, capsule_arrays) ->
 def test_body(test_body_stage: Path) -> Body:
     """The capsule body read back from ``test_body_stage`` (what any stage reader gets)."""
     return read_body(test_body_stage)
+
+
+def copy_example(name: str, folder: Path) -> Path:
+    """A copy of the bundled example ``name`` in ``folder`` whose mannequin reference is
+    absolute, so the copy can be edited (its strokes, an ``over`` of the body) and still
+    open."""
+    from usdgarment._resources import resource_dir
+
+    src = resource_dir("examples") / name / f"{name}.usda"
+    rig = (resource_dir("rigs") / "makehuman.usda").resolve()
+    text = src.read_text().replace("@../../rigs/makehuman.usda@", f"@{rig.as_posix()}@")
+    assert str(rig) in text, "the example no longer references the bundled mannequin"
+    folder.mkdir(parents=True, exist_ok=True)
+    out = folder / src.name
+    out.write_text(text)
+    return out
+
+
+@pytest.fixture(scope="session")
+def pantleg_outdir(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """OUTDIR of ``usdgarment process`` on a copy of the pant leg example (the smallest);
+    read-only for the tests (the bake and farm tests pose its recorded garment)."""
+    from usdgarment.pipeline import process
+
+    base = tmp_path_factory.mktemp("pantleg")
+    out = base / "out"
+    process(copy_example("pantleg", base / "input"), out, quiet=True)
+    return out

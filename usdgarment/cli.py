@@ -62,7 +62,7 @@ def _parser() -> argparse.ArgumentParser:
         "--workers",
         type=int,
         nargs="?",
-        const=0,
+        const="cores",
         default=None,
         metavar="N",
         help="spread chunks of frames over a local Dask cluster of N worker processes "
@@ -188,7 +188,7 @@ def _run(args: argparse.Namespace) -> int:
             sketch=args.sketch,
             quiet=args.quiet,
             folds=_folds_options(args),
-            workers=None if args.workers is None else (args.workers or os.cpu_count() or 1),
+            workers=(os.cpu_count() or 1) if args.workers == "cores" else args.workers,
             scheduler=args.scheduler,
             chunk=args.chunk,
         )

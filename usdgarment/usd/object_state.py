@@ -171,7 +171,10 @@ class _Writer:
             order.append(slot)
             if key is not _NO_KEY:
                 keys[slot] = _plain(key, f"{where}: dict key")
-            here = f"{where}.{slot}"
+            if kind == "object":
+                here = f"{where}.{slot}"
+            else:
+                here = f"{where}[{slot[1:] if key is _NO_KEY else repr(key)}]"
             if id(value) in self.externals:
                 ext[slot] = self.externals[id(value)]
             elif value is None:
