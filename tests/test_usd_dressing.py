@@ -69,3 +69,17 @@ def test_a_missing_or_foreign_layer_is_an_input_error(tmp_path):
         read_dressing_info(other)
     with pytest.raises(InputError, match="cannot be rebuilt"):
         read_dressing(other, body=None, field=None)
+
+
+def test_two_runs_record_the_same_bytes(pantleg_outdir, tmp_path):
+    """A Dressing made afresh and the one process recorded for another copy of the same
+    input (read back), written with the same custom data: the same layer, byte for byte
+    (both before any pose: posing fills the posed-body caches, which are state too)."""
+    from usdgarment.bake import load_garment
+
+    fresh = garment_of_input(copy_example("pantleg", tmp_path / "input")).dressing
+    recorded = load_garment(pantleg_outdir).dressing
+    a, b = tmp_path / "a.usdc", tmp_path / "b.usdc"
+    write_dressing(a, fresh, custom={"voxel": 1.0})
+    write_dressing(b, recorded, custom={"voxel": 1.0})
+    assert a.read_bytes() == b.read_bytes()
