@@ -138,3 +138,31 @@ def test_bad_jobs_are_input_errors(pantleg_outdir, tmp_path):
     with pytest.raises(InputError, match="whole frames"):
         opencue_job(scene, (1.5, 2), 1, job)
     assert not job.exists()
+
+
+def test_submit_launches_the_outline_or_says_why_not(pantleg_outdir, tmp_path, monkeypatch):
+    """--submit hands the outline to pyoutline's launcher (simple commands, no pycuerun
+    wrapper); a Cuebot that cannot be reached is exit 2, after the job file is written."""
+    import outline.cuerun
+
+    calls = []
+
+    class Job:
+        def name(self):
+            return "testing-default-usdgarment-bake-out"
+
+    def launch(self, use_pycuerun=True):
+        calls.append((self.get_outline().get_name(), use_pycuerun))
+        return [Job()]
+
+    monkeypatch.setattr(outline.cuerun.OutlineLauncher, "launch", launch)
+    opencue_job(pantleg_outdir / "scene.usda", (1, 2), 1, tmp_path / "job.xml", submit=True)
+    assert calls == [("usdgarment-bake-out", False)]
+
+    def refuse(self, use_pycuerun=True):
+        raise ConnectionError("failed to connect to all addresses")
+
+    monkeypatch.setattr(outline.cuerun.OutlineLauncher, "launch", refuse)
+    with pytest.raises(InputError, match="could not be submitted.*CUEBOT_HOSTS"):
+        opencue_job(pantleg_outdir / "scene.usda", (1, 2), 1, tmp_path / "b.xml", submit=True)
+    assert (tmp_path / "b.xml").is_file()
