@@ -125,8 +125,11 @@ def test_shared_objects_and_cycles_stay_shared(tmp_path):
     child = Node()
     child.parent = root
     root.children = [child, child]
-    obj = {"x": a, "y": a, "t1": t, "t2": t, "tree": root}
+    loop: list = []
+    loop.append(loop)
+    obj = {"x": a, "y": a, "t1": t, "t2": t, "tree": root, "loop": loop}
     back = _round_trip(obj, tmp_path)
+    assert back["loop"][0] is back["loop"]
     assert back["x"] is back["y"]
     assert back["t1"] is back["t2"]
     tree = back["tree"]

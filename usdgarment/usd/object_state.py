@@ -179,12 +179,7 @@ class _Writer:
                 ext[slot] = self.externals[id(value)]
             elif value is None:
                 none.append(slot)
-            elif isinstance(value, bool | int | float | str) and type(value) in (
-                bool,
-                int,
-                float,
-                str,
-            ):
+            elif type(value) in (bool, int, float, str):  # not numpy's float64 (a float)
                 values[slot] = _plain(value, here)
             elif id(value) in self.memo:
                 refs[slot] = self.memo[id(value)]
@@ -251,9 +246,7 @@ class _Writer:
     def array(self, spec: Sdf.PrimSpec, slot: str, value, where: str) -> None:
         scalar = isinstance(value, np.generic)
         a = np.asarray(value)
-        if scalar:
-            pass  # a numpy scalar: not shared by identity
-        else:
+        if not scalar:  # a numpy scalar is a value, not shared by identity
             self.remember(value, f"{spec.path}.{ATTR_PREFIX}{slot}")
         if a.dtype.byteorder not in ("=", "|") and a.dtype.itemsize > 1:
             a = a.astype(a.dtype.newbyteorder("="))
@@ -311,11 +304,13 @@ class _Reader:
         refs = dict(info.get("refs", {}))
         ext = dict(info.get("externals", {}))
         none = set(info.get("none", ()))
-        obj = None
+        # Mutable results exist before their contents: a child may refer back to them.
+        obj = {"list": list, "dict": dict, "set": set}.get(kind, lambda: None)()
         if kind == "object":
             cls = self.lookup(info.get("type", ""), where)
             obj = cls.__new__(cls)
-            self.memo[where] = obj  # before its state: a child may refer back to it
+        if obj is not None:
+            self.memo[where] = obj
         items = []
         for slot in order:
             if slot in values:
@@ -353,13 +348,16 @@ class _Reader:
                     object.__setattr__(obj, k, v)
             return obj
         if kind == "list":
-            obj = [v for _, v in items]
-        elif kind == "tuple":
+            obj.extend(v for _, v in items)
+            return obj
+        if kind == "dict":
+            obj.update((keys[k], v) for k, v in items)
+            return obj
+        if kind == "set":
+            obj.update(v for _, v in items)
+            return obj
+        if kind == "tuple":
             obj = tuple(v for _, v in items)
-        elif kind == "dict":
-            obj = {keys[k]: v for k, v in items}
-        elif kind == "set":
-            obj = {v for _, v in items}
         elif kind == "frozenset":
             obj = frozenset(v for _, v in items)
         else:
