@@ -143,3 +143,34 @@ def test_parse_frames():
     assert parse_frames("5") == (5.0, 5.0)
     with pytest.raises(InputError, match="finite"):
         parse_frames("1-inf")
+
+
+def test_a_garment_recorded_by_other_code_is_named_when_it_cannot_be_posed(
+    pantleg_outdir, tmp_path, caplog
+):
+    """dressing.usdc records a hash of the source of the modules whose classes it holds:
+    written by other code, bake warns; if that code's Dressing lacked something this
+    one's pose needs, exit 2 says to process again (not an internal error)."""
+    from pxr import Sdf, Vt
+
+    copy = tmp_path / "dressing.usdc"
+    copy.write_bytes((pantleg_outdir / "dressing.usdc").read_bytes())
+    layer = Sdf.Layer.FindOrOpen(str(copy))
+    data = dict(layer.customLayerData["usdgarment"])
+    assert "usdgarment.dress.pose" in data["code"]
+    data["code"] = {**dict(data["code"]), "usdgarment.dress.pose": "0" * 16}
+    layer.customLayerData = {"usdgarment": data}
+    layer.Save()
+    with caplog.at_level(logging.WARNING, logger="usdgarment"):
+        bake(copy, tmp_path / "frames", (1, 1), quiet=True)
+    assert "written by other code of usdgarment.dress.pose" in caplog.text
+
+    # An older Dressing without one of the arrays every pose uses.
+    root = layer.GetPrimAtPath("/Dressing")
+    info = dict(root.customData["usdgarment"])
+    info["order"] = Vt.StringArray([s for s in info["order"] if s != "_c_posed_rest"])
+    root.customData = {"usdgarment": info}
+    root.RemoveProperty(root.attributes["state:_c_posed_rest"])
+    layer.Save()
+    with pytest.raises(InputError, match="cannot be posed by this usdgarment .*AttributeError"):
+        bake(copy, tmp_path / "frames", (2, 2), quiet=True)

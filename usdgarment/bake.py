@@ -64,11 +64,14 @@ class ApprovedGarment:
     settings : what made it (input, sketch, iterations, fabric, folds options): each
         baked frame's ``customLayerData["usdgarment"]``.
     source : the file it was read from (a dressing layer, or the input it was made from).
+    changed_code : the usdgarment modules whose source changed since the dressing layer
+        was written (:func:`usdgarment.usd.dressing.changed_code`); empty when none did.
     """
 
     dressing: object
     settings: dict
     source: str
+    changed_code: tuple[str, ...] = ()
 
     @property
     def times(self) -> np.ndarray:
@@ -105,7 +108,17 @@ class ApprovedGarment:
         for k in indices:
             t = float(self.times[k])
             path = outdir / FRAME_FILE.format(int(round(t)))
-            points = self.dressing.pose(int(k))
+            try:
+                points = self.dressing.pose(int(k))
+            except (AttributeError, TypeError, KeyError) as error:
+                if not self.changed_code:
+                    raise
+                raise InputError(
+                    f"the recorded garment cannot be posed by this usdgarment "
+                    f"({type(error).__name__}: {error}); it was written by other code of "
+                    f"{', '.join(self.changed_code)}: run usdgarment process again",
+                    file=self.source,
+                ) from error
             with replacing(path, f".{path.stem}.", path.suffix) as tmp:
                 write_folds(tmp, np.array([t]), points[None], custom=self.settings)
             written.append(path)
@@ -155,7 +168,7 @@ def load_garment(path: Path, *, progress: Progress | None = None) -> ApprovedGar
     from usdgarment.output import body_fingerprint
     from usdgarment.pipeline import cache_dir
     from usdgarment.usd import open_stage, read_body
-    from usdgarment.usd.dressing import read_dressing, read_dressing_info
+    from usdgarment.usd.dressing import changed_code, read_dressing, read_dressing_info
 
     progress = progress or Progress(quiet=True)
     dressing_path = recorded_dressing(Path(path))
@@ -186,9 +199,17 @@ def load_garment(path: Path, *, progress: Progress | None = None) -> ApprovedGar
     voxel = float(info.get("voxel", 1.0))
     with progress.stage("distance field", f"{voxel:g} cm voxels"):
         field = cached_distance_field(body.points, body.faces, voxel, cache_dir=cache_dir())
+    changed = tuple(changed_code(info))
+    if changed:
+        log.warning(
+            "%s was written by other code of %s than this usdgarment's; posing it as "
+            "recorded (process again if posing fails or the folds look wrong)",
+            dressing_path,
+            ", ".join(changed),
+        )
     with progress.stage("garment", str(dressing_path)):
         dressing = read_dressing(dressing_path, body=body, field=field)
-    return ApprovedGarment(dressing, settings, str(dressing_path))
+    return ApprovedGarment(dressing, settings, str(dressing_path), changed)
 
 
 def garment_of_input(

@@ -12,7 +12,8 @@ The layer is referenced by nothing: ``scene.usda`` does not compose it. Its root
 ``/Dressing`` is a Scope of purpose guide (not renderable), cm, Y up; the layer's
 ``customLayerData["usdgarment"]`` holds what made it (``settings``: input, sketch,
 iterations, fabric, folds options; ``body``: file, prim and fingerprint of the body;
-``voxel``: the distance field's voxel, cm).
+``voxel``: the distance field's voxel, cm; ``code``: a hash of the source of each
+usdgarment module whose classes it holds, see :func:`changed_code`).
 """
 
 from collections.abc import Mapping
@@ -33,10 +34,10 @@ def write_dressing(path: Path, dressing, *, custom: Mapping[str, object]) -> Non
     ``path``, its ``body`` and ``field`` left out; ``custom``: the layer's
     ``customLayerData["usdgarment"]`` (see the module docstring)."""
     layer = _new_layer(Path(path).suffix or ".usdc")
-    layer.customLayerData = {"usdgarment": dict(custom)}
-    write_object_state(
+    classes = write_object_state(
         layer, DRESSING_PATH, dressing, externals={"body": dressing.body, "field": dressing.field}
     )
+    layer.customLayerData = {"usdgarment": {**dict(custom), "code": code_fingerprint(classes)}}
     root = layer.GetPrimAtPath(DRESSING_PATH)
     purpose = Sdf.AttributeSpec(
         root, UsdGeom.Tokens.purpose, Sdf.ValueTypeNames.Token, Sdf.VariabilityUniform
@@ -44,6 +45,33 @@ def write_dressing(path: Path, dressing, *, custom: Mapping[str, object]) -> Non
     purpose.default = UsdGeom.Tokens.guide
     layer.defaultPrim = DRESSING_PATH.lstrip("/")
     layer.Export(str(path))
+
+
+def code_fingerprint(classes) -> dict[str, str]:
+    """{module: SHA-256 of its source, 16 hex digits} of the usdgarment modules whose
+    classes a recorded object holds (``module:qualname`` names): what says that a layer
+    was written by other code than the one reading it."""
+    import hashlib
+    import importlib
+
+    out = {}
+    for module in sorted({c.partition(":")[0] for c in classes}):
+        if module.split(".")[0] != "usdgarment":
+            continue
+        source = Path(importlib.import_module(module).__file__).read_bytes()
+        out[module] = hashlib.sha256(source).hexdigest()[:16]
+    return out
+
+
+def changed_code(info: Mapping[str, object]) -> list[str]:
+    """The modules of a dressing layer's ``code`` fingerprint (:func:`read_dressing_info`)
+    whose source differs here (or that are gone): empty when it was written by this code."""
+    recorded = dict(info.get("code", {}))
+    try:
+        now = code_fingerprint(f"{m}:" for m in recorded)
+    except ImportError:
+        return sorted(recorded)
+    return sorted(m for m, h in recorded.items() if now.get(m) != h)
 
 
 def read_dressing_info(path: Path) -> dict:

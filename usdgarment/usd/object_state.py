@@ -97,8 +97,9 @@ def write_object_state(
     obj: object,
     *,
     externals: Mapping[str, object] | None = None,
-) -> None:
-    """Write ``obj``'s state as the prim ``path`` (a Scope) and prims below it in ``layer``.
+) -> list[str]:
+    """Write ``obj``'s state as the prim ``path`` (a Scope) and prims below it in ``layer``;
+    return the classes written (``module:qualname``, sorted).
 
     Parameters
     ----------
@@ -117,6 +118,7 @@ def write_object_state(
     """
     writer = _Writer(layer, dict(externals or {}))
     writer.node(Sdf.Path(path), obj, path)
+    return sorted(writer.classes)
 
 
 def read_object_state(
@@ -150,6 +152,7 @@ class _Writer:
         self.externals = {id(v): k for k, v in externals.items()}
         self.memo: dict[int, str] = {}
         self.alive: list[object] = []  # keeps memoised temporaries alive (ids stay unique)
+        self.classes: set[str] = set()
 
     def remember(self, obj, where: str) -> None:
         self.memo[id(obj)] = where
@@ -164,6 +167,7 @@ class _Writer:
         info: dict = {"kind": kind}
         if type_name:
             info["type"] = type_name
+            self.classes.add(type_name)
         order, values, none, keys, refs, ext = [], {}, [], {}, {}, {}
         for slot, key, value in slots:
             if not Sdf.Path.IsValidIdentifier(slot):
