@@ -192,3 +192,30 @@ def test_scheduler_with_a_worker_killed_mid_bake(pantleg_outdir, one_process, cl
     assert "error" not in result, result.get("error")
     assert _frames_bytes(out) == one_process
     assert sorted(p.name for p in out.iterdir()) == sorted(one_process)  # no partial files
+
+
+@pytest.mark.slow
+def test_a_raw_input_is_processed_once_and_sent_to_the_workers(
+    pantleg_outdir, one_process, tmp_path, caplog
+):
+    """``bake INPUT --workers``: the garment is made once, in the client, and scattered to
+    the workers; the frames are the bytes of the processed scene's bake."""
+    import logging
+
+    import usdgarment.pipeline
+
+    runs = []
+    real_run = usdgarment.pipeline.run
+
+    def counting_run(*args, **kwargs):
+        runs.append(args)
+        return real_run(*args, **kwargs)
+
+    source = pantleg_outdir.parent / "input" / "pantleg.usda"  # what the scene was made of
+    out = tmp_path / "frames"
+    with pytest.MonkeyPatch.context() as m, caplog.at_level(logging.WARNING, "usdgarment"):
+        m.setattr(usdgarment.pipeline, "run", counting_run)
+        bake(source, out, FRAMES, quiet=True, workers=2, chunk=2)
+    assert len(runs) == 1
+    assert "processing it first" in caplog.text
+    assert _frames_bytes(out) == one_process
