@@ -49,7 +49,8 @@ def _parser() -> argparse.ArgumentParser:
         "input",
         nargs="?",
         type=Path,
-        help="input stage, or the scene.usda of a process run (default: bundled skirt)",
+        help="the scene.usda (or OUTDIR) of a process run, whose recorded garment is "
+        "posed; or an input stage, processed first (default: the bundled skirt)",
     )
     p.add_argument("--frames", required=True, help="time code range, e.g. 1-24")
     p.add_argument("-o", "--output", type=Path, required=True, help="folder of frames")

@@ -155,6 +155,9 @@ def _bake_on_dask(source, frames, outdir, workers, scheduler, chunk, progress):
                 processes=True,
                 dashboard_address=None,
                 silence_logs=logging.ERROR,
+                # No dashboard, and the scheduler's health server on a free local port
+                # (not 8787, which two bakes at once would both want).
+                scheduler_kwargs={"dashboard": False, "dashboard_address": "127.0.0.1:0"},
             )
             client = Client(cluster)
     try:
