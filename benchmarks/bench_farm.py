@@ -8,7 +8,8 @@ processed once; then its frames are baked:
 - ``one_process_fps``: frames per second of a bake in this process (the garment loaded);
 - ``load_s``: reading the recorded garment (mannequin, distance field from the cache,
   ``dressing.usdc``), what each worker process pays once;
-- ``cluster_start_s``: starting an embedded ``LocalCluster`` of 2 worker processes;
+- ``cluster_start_s``: starting an embedded ``LocalCluster`` of 2 worker processes (with
+  the environment ``bake --workers`` gives them);
 - ``workers1_cold_fps``, ``workers2_cold_fps``: frames per second on a just started
   local cluster of 1 and 2 single-threaded worker processes, chunks of 4 (from the
   connection to the last frame written): each worker's first chunk imports usdgarment
@@ -70,11 +71,13 @@ def _long_shot(folder: Path) -> Path:
 
 
 def bench_farm():
+    import dask
     from distributed import Client, LocalCluster
 
     import usdgarment  # noqa: F401
     from usdgarment.bake import load_garment
     from usdgarment.farm import bake_on_dask
+    from usdgarment.farm.dask_bake import NANNY_ENVIRON, local_worker_environ
     from usdgarment.pipeline import process
 
     out = {"frames": N_FRAMES}
@@ -98,9 +101,10 @@ def bench_farm():
 
         for n in (1, 2):
             t0 = time.perf_counter()
-            cluster = LocalCluster(
-                n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None
-            )
+            with dask.config.set({NANNY_ENVIRON: local_worker_environ()}):  # as bake's
+                cluster = LocalCluster(
+                    n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None
+                )
             client = Client(cluster)
             if n == 2:
                 out["cluster_start_s"] = time.perf_counter() - t0

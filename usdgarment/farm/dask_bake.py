@@ -30,6 +30,8 @@ from usdgarment.progress import Progress
 
 log = logging.getLogger(__name__)
 
+NANNY_ENVIRON = "distributed.nanny.pre-spawn-environ"
+
 # How long a bake waits for a scheduler to answer, and for a first worker to join it.
 CONNECT_TIMEOUT_S = 10.0
 WORKER_TIMEOUT_S = 30.0
@@ -131,6 +133,7 @@ def bake_on_dask(
 
 
 def _bake_on_dask(source, frames, outdir, workers, scheduler, chunk, progress):
+    import dask
     from distributed import Client, LocalCluster, as_completed
 
     cluster = None
@@ -148,7 +151,10 @@ def _bake_on_dask(source, frames, outdir, workers, scheduler, chunk, progress):
         n = (os.cpu_count() or 1) if workers is None else int(workers)
         if n < 1:
             raise InputError(f"--workers must be at least 1, got {n}")
-        with progress.stage("dask", f"local cluster of {n} worker processes"):
+        with (
+            progress.stage("dask", f"local cluster of {n} worker processes"),
+            dask.config.set({NANNY_ENVIRON: local_worker_environ()}),
+        ):
             cluster = LocalCluster(
                 n_workers=n,
                 threads_per_worker=1,
@@ -206,6 +212,20 @@ def _bake_on_dask(source, frames, outdir, workers, scheduler, chunk, progress):
             cluster.close()
     remove_stale_temporaries(outdir, frames)
     return sorted(written, key=lambda p: p.name)
+
+
+def local_worker_environ() -> dict:
+    """The environment Dask's nanny gives the local cluster's worker processes: Dask's own
+    (``OMP_NUM_THREADS=1`` and the like: one single-threaded process per core) without
+    ``MALLOC_TRIM_THRESHOLD_``, which turns off glibc's adaptive mmap threshold, so that
+    every array over 128 KB the posing makes is mapped and faulted in afresh (posing
+    15-30 % slower in 6 of 7 interleaved A/B rounds, see docs/farm.md)."""
+    import dask
+    import distributed  # noqa: F401  (defines Dask's distributed config)
+
+    environ = dict(dask.config.get(NANNY_ENVIRON, default={}) or {})
+    environ.pop("MALLOC_TRIM_THRESHOLD_", None)
+    return environ
 
 
 def scheduler_address(text: str) -> str:
