@@ -4,7 +4,9 @@
 mesh, checker material), ``folds.usda`` (folds points per pose), ``scene.usda``
 (mannequin + garment + folds), ``patterns/<panel>.svg``, ``patterns/all.pdf`` (the pieces
 nested on sheets or a roll) and ``patterns/garment.dxf`` (ASTM D6673 / AAMA),
-``textures/checker.png`` and ``report.json``.
+``textures/checker.png``, ``report.json`` and ``dressing.usdc`` (the posing state of the
+garment, referenced by nothing, from which ``bake`` poses it again:
+:mod:`usdgarment.usd.dressing`).
 """
 
 import os
@@ -118,7 +120,9 @@ def write_outputs(
     with ThreadPoolExecutor(1, thread_name_prefix="usdgarment-files") as files:
         written = files.submit(_pattern_files, patterns, outdir, result, fabric, pattern_options)
         with progress.stage("folds", f"{len(result.body.times)} poses"):
-            folds_mesh, folds_points, pose_rows = _folds(result, patterns, packing, fabric, folds)
+            folds_mesh, folds_points, pose_rows = _folds(
+                result, patterns, packing, fabric, folds, record=outdir
+            )
         with progress.stage("patterns", "files"):
             pattern_report = written.result()
     folds_times = result.body.times
@@ -242,6 +246,37 @@ def settings_of(result: Result, fabric: str | None, folds: Mapping[str, object])
         "fabric": fabric or result.sketch.fabric,
         "folds": folds_settings(folds),
     }
+
+
+def recording_of(result: Result, fabric: str | None, folds: Mapping[str, object]) -> dict:
+    """What ``dressing.usdc`` records beside the Dressing (its customLayerData): the
+    settings (:func:`settings_of`, each baked frame's custom data), the body's file,
+    prim and :func:`body_fingerprint`, and the distance field's voxel (cm)."""
+    body = result.body
+    return {
+        "settings": settings_of(result, fabric, folds),
+        "body": {
+            "file": str(Path(body.file).resolve()) if body.file else "",
+            "prim": body.prim,
+            "fingerprint": body_fingerprint(body),
+        },
+        "voxel": float(result.field.voxel),
+    }
+
+
+def body_fingerprint(body) -> str:
+    """SHA-256 (hex) of what a recorded garment was fitted to: the body's rest points,
+    triangles, joints, skin weights and bind transforms (not its animation, which a bake
+    may change)."""
+    import hashlib
+
+    key = hashlib.sha256()
+    for name in ("points", "faces", "joint_indices", "joint_weights", "bind_transforms"):
+        a = np.ascontiguousarray(getattr(body, name))
+        key.update(f"{name}{a.dtype.str}{a.shape}".encode())
+        key.update(a.tobytes())
+    key.update("\n".join(body.joint_names).encode())
+    return key.hexdigest()
 
 
 def check_patterns(options: Mapping[str, object]) -> dict:
@@ -386,14 +421,26 @@ def _folds(
     packing: Packing,
     fabric: str | None,
     options: Mapping[str, object],
+    *,
+    record: Path | None = None,
 ):
     """The buckling mesh fitted to the patterns (Sec. 6.1) and posed for every pose of the
-    mannequin (Sec. 6.2), with the independent penetration check of each pose."""
+    mannequin (Sec. 6.2), with the independent penetration check of each pose.
+
+    ``record``: a folder where the Dressing is written (``dressing.usdc``) before its
+    first pose, so that ``bake`` poses this garment again."""
     from usdgarment.dress import penetration
+    from usdgarment.usd.dressing import DRESSING_FILE, write_dressing
     from usdgarment.usd.write_garment import MeshOutput
 
     body = result.body
     dressing = dressing_of(result, patterns, fabric, **options)
+    if record is not None:
+        write_dressing(
+            Path(record) / DRESSING_FILE,
+            dressing,
+            custom=recording_of(result, fabric, options),
+        )
     F = dressing.faces
     st = dressing.st(packing)
     rest = dressing.pose(0)
