@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from usdgarment import metrics
-from usdgarment.flatten import abf
+from usdgarment.flatten import abf, true_size
 from usdgarment.flatten._mesh import DiskTopology, corner_angles, signed_areas
 from usdgarment.sketch.garment_mesh import cut_mesh
 
@@ -337,20 +337,105 @@ def _border_ratio(V, F, UV):
     return np.linalg.norm(UV[loop] - UV[nxt], axis=1) / np.linalg.norm(V[loop] - V[nxt], axis=1)
 
 
+def _area_ratio(V, F, UV):
+    A3 = 0.5 * np.linalg.norm(np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]]), axis=1)
+    return signed_areas(F, UV).sum() / A3.sum()
+
+
 @pytest.mark.parametrize("cap", [np.pi / 6, np.pi / 4])
-def test_border_lengths_keep_the_border_of_a_curved_panel_true(cap):
+def test_border_lengths_keep_the_border_of_a_curved_panel_true(cap, caplog):
     # A sphere cap cannot be flattened isometrically: ABF++ lets its border drift by
     # several percent; the refinement holds every border edge to its 3D length and
-    # lowers the L2 stretch as well.
+    # lowers the L2 stretch as well. A true border all round encloses less than the cap's
+    # area (isoperimetry), so the area cannot be held too: that is said, and the border
+    # alone is held.
     V, F = _sphere_cap(cap)
     plain = abf(V, F)
-    UV, info = abf(V, F, border_lengths=True, return_info=True)
+    with caplog.at_level(logging.WARNING, logger="usdgarment.flatten.abf"):
+        UV, info = abf(V, F, border_lengths=True, return_info=True)
     assert info.method == "abf++ + border"
+    assert "with the 3D area flips" in caplog.text
     assert np.abs(_border_ratio(V, F, plain) - 1).max() > 0.03
     assert np.abs(_border_ratio(V, F, UV) - 1).max() < 0.0015
+    assert _area_ratio(V, F, UV) < 0.99
     assert metrics.l2_stretch(V, F, UV) < metrics.l2_stretch(V, F, plain)
     assert np.all(signed_areas(F, UV) > 0)
     np.testing.assert_array_equal(abf(V, F, border_lengths=True), UV)  # deterministic
+
+
+@pytest.mark.parametrize("cap", [np.pi / 6, np.pi / 4])
+def test_sewn_border_and_true_area_together(cap):
+    # Half of the cap's border sewn, the other half a free hem: the sewn edges keep their
+    # 3D lengths and the piece its 3D area (true size), which holding the whole border
+    # cannot give; the free half takes up the difference.
+    V, F = _sphere_cap(cap)
+    loop = DiskTopology(F, len(V)).boundary_loop()
+    nxt = np.roll(loop, -1)
+    half = len(loop) // 2
+    sewn = np.column_stack([loop[:half], nxt[:half]])
+    UV, info = abf(V, F, border_lengths=True, sewn=sewn, return_info=True)
+    assert info.method == "abf++ + border + area"
+    assert _area_ratio(V, F, UV) == pytest.approx(1.0, abs=1e-9)
+    ratio = _border_ratio(V, F, UV)
+    assert np.abs(ratio[:half] - 1).max() < 0.0015
+    assert ratio[half:].mean() > 1.01  # the hem stretches to hold the area
+    held_only, info = abf(V, F, border_lengths=True, sewn=sewn, true_area=False, return_info=True)
+    assert info.method == "abf++ + border"
+    assert _area_ratio(V, F, held_only) < 0.995  # what true_area corrects
+    assert np.all(signed_areas(F, UV) > 0)
+    # A sewn list with edges reversed or interior pairs in it holds the same edges.
+    inner = F[:3, :2]
+    again = abf(V, F, border_lengths=True, sewn=np.concatenate([sewn[:, ::-1], inner]))
+    np.testing.assert_allclose(again, UV, atol=1e-9)
+
+
+def test_true_area_with_a_free_border_is_a_uniform_scale():
+    # No sewn edge: the refinement is plain ARAP at the 3D area, so on a cap it differs from
+    # ABF++ rescaled to the 3D area only by ARAP's lower stretch; the area is exact.
+    V, F = _sphere_cap(np.pi / 4)
+    UV = abf(V, F, border_lengths=True, sewn=np.zeros((0, 2), np.int64))
+    assert _area_ratio(V, F, UV) == pytest.approx(1.0, abs=1e-9)
+    assert metrics.l2_stretch(V, F, UV) < metrics.l2_stretch(V, F, abf(V, F))
+
+
+def test_true_size_of_a_layout_holds_the_seams_and_the_area():
+    # From ABF++'s layout (area-normalised, border drifting by several percent): the sewn
+    # half keeps its 3D lengths within 0.05 %, the area is the 3D area, nothing flips,
+    # the result is placed like abf's (centred, the direction along +y) and repeatable.
+    V, F = _sphere_cap(np.pi / 4)
+    loop = DiskTopology(F, len(V)).boundary_loop()
+    nxt = np.roll(loop, -1)
+    half = len(loop) // 2
+    sewn = np.column_stack([loop[:half], nxt[:half]])
+    start = abf(V, F)
+    assert np.abs(_border_ratio(V, F, start)[:half] - 1).max() > 0.02
+    UV = true_size(V, F, start, sewn=sewn, direction=[1.0, 0.0, 0.0])
+    assert np.abs(_border_ratio(V, F, UV)[:half] - 1).max() < 5e-4
+    assert _area_ratio(V, F, UV) == pytest.approx(1.0, abs=1e-9)
+    assert np.all(signed_areas(F, UV) > 0)
+    A2 = signed_areas(F, UV)
+    np.testing.assert_allclose((A2[:, None] * UV[F].mean(1)).sum(0) / A2.sum(), 0, atol=1e-9)
+    along_x = UV[np.argmax(V[:, 0])] - UV[np.argmin(V[:, 0])]
+    assert along_x[1] > 0.9 * np.linalg.norm(along_x)
+    np.testing.assert_array_equal(true_size(V, F, start, sewn=sewn, direction=[1.0, 0, 0]), UV)
+
+
+def test_true_size_refuses_a_flipped_layout():
+    V, F = _sphere_cap(np.pi / 4)
+    UV = abf(V, F)
+    UV[:, 0] *= -1.0
+    with pytest.raises(ValueError, match="UV flips"):
+        true_size(V, F, UV)
+    with pytest.raises(ValueError, match="UV must be"):
+        true_size(V, F, UV[:-1])
+
+
+def test_bad_sewn_raises_value_error():
+    V, F = _sphere_cap(np.pi / 4)
+    with pytest.raises(ValueError, match="sewn"):
+        abf(V, F, border_lengths=True, sewn=np.array([[0, len(V)]]))
+    with pytest.raises(ValueError, match="sewn"):
+        abf(V, F, border_lengths=True, sewn=np.array([0.0, 1.0]))
 
 
 def test_border_lengths_leave_a_developable_panel_isometric():

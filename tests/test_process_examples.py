@@ -40,6 +40,12 @@ def test_example_end_to_end(name, tmp_path):
             assert panel["stretch_after"] <= 1.0015, panel
             gain = (panel["stretch_before"] - 1.0) / (panel["stretch_after"] - 1.0)
             assert gain >= 3.0, (panel["name"], gain)
+        # true size: the pattern's area within 0.5 % of the 3D panel's
+        assert abs(panel["area_ratio"] - 1.0) <= 0.005, panel
+    for seam in report["seams"]:
+        # both sides of every seam (both legs of every dart) within 0.2 % of each other
+        a, b = seam["length_cm"]
+        assert abs(a - b) <= 0.002 * max(a, b), seam
     for row in report["poses"]:
         assert row["penetrating_vertices"] == 0, row
         assert row["min_distance_cm"] > -0.3, row

@@ -41,6 +41,14 @@ def _segment_length(pattern: Pattern, vertices: np.ndarray) -> float:
     return float(np.linalg.norm(np.diff(P, axis=0), axis=1).sum())
 
 
+def _area_3d(garment, p: int) -> float:
+    """3D area of panel ``p``, cm^2 (the denominator of report.json's ``area_ratio``)."""
+    T = garment.V[garment.F[garment.panel == p]]
+    return 0.5 * float(
+        np.linalg.norm(np.cross(T[:, 1] - T[:, 0], T[:, 2] - T[:, 0]), axis=1).sum()
+    )
+
+
 def seam_rows(result: Result, patterns: list[Pattern]) -> list[dict]:
     """One row per seam and dart: its length on each side's pattern, cm.
 
@@ -165,6 +173,7 @@ def write_outputs(
                 "shear_before": float(f"{result.before[p].shear:.4e}"),
                 "stretch_after": round(result.after[p].stretch, 7),
                 "shear_after": float(f"{result.after[p].shear:.4e}"),
+                "area_ratio": round(patterns[p].area / _area_3d(g, p), 6),
             }
             for p, name in enumerate(g.panel_names)
         ],

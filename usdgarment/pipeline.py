@@ -26,6 +26,7 @@ from usdgarment.develop import approximate_with_history
 from usdgarment.dress import body_parts
 from usdgarment.errors import InputError
 from usdgarment.flatten import abf
+from usdgarment.flatten import true_size as make_true_size
 from usdgarment.folds import fabric as fabric_of
 from usdgarment.metrics import l2_shear, l2_stretch
 from usdgarment.progress import Progress
@@ -43,7 +44,8 @@ def default_input() -> Path:
 
 @dataclass
 class PanelResult:
-    """One panel after flattening: its pattern mesh and distortion figures."""
+    """One panel after flattening: its pattern (``UV``, cm) and Table 1's distortion
+    figures (L2 stretch and shear of its seam-true ABF++ unfolding)."""
 
     name: str
     UV: NDArray[np.float64]
@@ -70,22 +72,37 @@ class Result:
     timings: dict[str, float] = field(default_factory=dict)
 
 
-def _flatten(garment: GarmentMesh, grains: list[NDArray]) -> list[PanelResult]:
+def _sewn(garment: GarmentMesh, panel) -> NDArray[np.int64]:
+    """(k,2) local vertex pairs of ``panel``'s edges on a seam or a dart leg."""
+    if not garment.seams:
+        return np.zeros((0, 2), np.int64)
+    n = len(garment.V)
+    E = np.sort(np.concatenate([s.edges for s in garment.seams]).astype(np.int64), axis=1)
+    F = panel.F
+    local = np.concatenate([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]])
+    g = np.sort(panel.vertices[local], axis=1)
+    return local[np.isin(g[:, 0] * n + g[:, 1], E[:, 0] * n + E[:, 1])]
+
+
+def _flatten(garment: GarmentMesh, grains: list[NDArray], *, true_size: bool) -> list[PanelResult]:
+    """Each panel's seam-true ABF++ unfolding (every border edge at its 3D length), whose
+    L2 stretch and shear are Table 1's figures; with ``true_size`` the pattern kept is then
+    made true size (``usdgarment.flatten.true_size``: seams and darts at their 3D lengths,
+    the area at the 3D area)."""
     out = []
     for p, name in enumerate(garment.panel_names):
         panel = garment.split_panel(p)
         try:
-            UV = abf(panel.V, panel.F, direction=grains[p], border_lengths=True)
+            UV = abf(panel.V, panel.F, direction=grains[p], border_lengths=True, true_area=False)
+            stretch = float(l2_stretch(panel.V, panel.F, UV))
+            shear = float(l2_shear(panel.V, panel.F, UV))
+            if true_size:
+                UV = make_true_size(
+                    panel.V, panel.F, UV, sewn=_sewn(garment, panel), direction=grains[p]
+                )
         except ValueError as error:
             raise InputError(f"panel {name!r} cannot be unfolded: {error}") from error
-        out.append(
-            PanelResult(
-                name,
-                UV,
-                float(l2_stretch(panel.V, panel.F, UV)),
-                float(l2_shear(panel.V, panel.F, UV)),
-            )
-        )
+        out.append(PanelResult(name, UV, stretch, shear))
     return out
 
 
@@ -156,7 +173,7 @@ def run(
     grains = [part_of[p].axis for p in range(len(rough.panel_names))]
     part_names = [part_of[p].name for p in range(len(rough.panel_names))]
     with progress.stage("flatten rough"):
-        before = _flatten(rough, grains)
+        before = _flatten(rough, grains, true_size=False)
     with progress.stage("develop", f"{n_iter} iterations"):
         V2, history = approximate_with_history(
             rough.V,
@@ -170,7 +187,7 @@ def run(
         )
     garment = rough.with_points(V2)
     with progress.stage("flatten"):
-        after = _flatten(garment, grains)
+        after = _flatten(garment, grains, true_size=True)
     return Result(
         input_path,
         body,

@@ -1,19 +1,32 @@
-"""Seam-true refinement of a flattening: border edges keep their 3D lengths.
+"""Seam-true, true-size refinement of a flattening: sewn border edges keep their 3D
+lengths and the pattern keeps the 3D area.
 
 A panel that is not exactly developable cannot be flattened isometrically; ABF++ (angle
 based, close to conformal) puts the residual area distortion into a slowly varying scale,
 which is largest along the border, so the two sides of a seam come out several percent
 apart. This refinement is an as-rigid-as-possible (ARAP) local/global iteration (Liu,
 Zhang, Xu, Gotsman, Gortler, "A local/global approach to mesh parameterization", SGP 2008)
-started from the ABF++ layout, with an extra, heavily weighted term per border edge that
-asks for its 3D length in its current 2D direction. The interior absorbs what the border
-no longer takes.
+started from the ABF++ layout, with an extra, heavily weighted term per held border edge
+that asks for its 3D length in its current 2D direction.
+
+Holding the border alone lets the interior area drift (a panel of positive curvature
+comes out a few percent small: its true border encloses less than its 3D area). The
+triangles' rest shapes are therefore scaled by one factor ``s``: for fixed rotations the
+global step is linear in ``s`` (``U(s) = s U_rest + U_held``), so the pattern area is a
+quadratic in ``s`` and each global step takes the ``s`` that gives exactly the 3D area.
+The interior then absorbs the area, the held edges keep their lengths, and the free
+border (hems, necklines, cuffs) moves as it needs to.
 """
+
+import logging
 
 import numpy as np
 import scipy.sparse as sp
-import scipy.sparse.linalg as spla
 from numpy.typing import NDArray
+
+from usdgarment.flatten._solve import SPDSolver
+
+log = logging.getLogger("usdgarment.flatten.abf")
 
 
 def _local_frames(V: NDArray, F: NDArray) -> NDArray[np.float64]:
@@ -31,34 +44,63 @@ def _local_frames(V: NDArray, F: NDArray) -> NDArray[np.float64]:
     return P
 
 
+def _area(F: NDArray, U: NDArray) -> float:
+    e1 = U[F[:, 1]] - U[F[:, 0]]
+    e2 = U[F[:, 2]] - U[F[:, 0]]
+    return 0.5 * float((e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]).sum())
+
+
+def _area_scale(F: NDArray, Ur: NDArray, Uh: NDArray, target: float, s0: float) -> float:
+    """The ``s`` nearest ``s0`` with area(s Ur + Uh) == target (a quadratic in s); the
+    minimiser of |area - target| when no real root exists."""
+    a = _area(F, Ur)
+    c = _area(F, Uh)
+    b = _area(F, Ur + Uh) - a - c
+    if abs(a) < 1e-300:
+        return s0 if abs(b) < 1e-300 else (target - c) / b
+    disc = b * b - 4 * a * (c - target)
+    if disc < 0:
+        return -b / (2 * a)
+    roots = (-b + np.array([-1.0, 1.0]) * np.sqrt(disc)) / (2 * a)
+    return float(roots[np.argmin(np.abs(roots - s0))])
+
+
 def keep_border_lengths(
     V: NDArray[np.float64],
     F: NDArray[np.int64],
     UV: NDArray[np.float64],
     *,
+    held: NDArray[np.int64] | None = None,
+    true_area: bool = True,
     border_weight: float = 1000.0,
     max_iterations: int = 200,
     tolerance: float = 1e-7,
 ) -> tuple[NDArray[np.float64], int]:
-    """ARAP refinement of ``UV`` whose border edges keep their 3D lengths.
+    """ARAP refinement of ``UV`` whose held border edges keep their 3D lengths.
 
-    Energy: sum over the triangles' half-edges of w_ij |(u_i - u_j) - R_t (p_i - p_j)|^2
+    Energy: sum over the triangles' half-edges of w_ij |(u_i - u_j) - s R_t (p_i - p_j)|^2
     (cotangent weights w_ij of the 3D triangle, clamped to [1e-3, 1e3], R_t the best
-    rotation of triangle t) plus, per border edge, ``border_weight`` * median(w) *
-    |(u_i - u_j) - l_ij d_ij|^2 with l_ij the 3D length and d_ij the current 2D
-    direction. The system matrix is fixed: factored once, two right-hand sides per
-    iteration.
+    rotation of triangle t) plus, per held border edge, ``border_weight`` * median(w) *
+    |(u_i - u_j) - l_ij d_ij|^2 with l_ij the 3D length and d_ij the 2D direction of the
+    last iterate. ``s`` = 1 without ``true_area``; with it, each global step takes the s
+    that makes the pattern area equal to the 3D area. The system matrix is fixed:
+    factored once, four right-hand sides per iteration.
 
     Parameters
     ----------
     V : (n,3) cm; F : (m,3) int64 disk panel; UV : (n,2) cm, the starting layout.
+    held : (k,2) vertex pairs: the border edges held to their 3D length (the sewn ones:
+        seams, dart legs); pairs that are not border edges are ignored. None holds every
+        border edge.
+    true_area : hold the pattern area at the 3D area (see the module docstring).
     border_weight : weight of the border-length term relative to a median edge.
     max_iterations : local/global iterations at most.
-    tolerance : stop when no vertex moves by more than ``tolerance`` times the panel size.
+    tolerance : stop when no edge length changes by more than ``tolerance`` times the
+        median edge length in an iteration.
 
     Returns
     -------
-    UV : (n,2) cm, the refined layout (not rescaled).
+    UV : (n,2) cm, the refined layout (true size with ``true_area``; not rescaled).
     iterations : iterations done.
     """
     n = len(V)
@@ -80,6 +122,10 @@ def keep_border_lengths(
     border = np.flatnonzero(count[inv] == 1)
     bi, bj = hi[border], hj[border]
     blen = np.linalg.norm(V[bi] - V[bj], axis=1)
+    if held is not None:
+        h = np.sort(np.asarray(held, np.int64).reshape(-1, 2), axis=1)
+        keep = np.isin(key[border], h[:, 0] * n + h[:, 1])
+        border, bi, bj, blen = border[keep], bi[keep], bj[keep], blen[keep]
     wb = float(border_weight) * float(np.median(hw))
     ei = np.concatenate([hi, bi])
     ej = np.concatenate([hj, bj])
@@ -90,11 +136,17 @@ def keep_border_lengths(
     ).tocsc()
     # Translation is free; one vertex is held by a tiny regulariser towards its place.
     reg = sp.csc_matrix(([1e-9 * wb], ([0], [0])), shape=(n, n))
-    lu = spla.splu((L + reg).tocsc())
+    lu = SPDSolver(L + reg)
     U = np.array(UV, dtype=np.float64)
-    size = float(np.ptp(U, axis=0).max())
+    target = 0.5 * float(
+        np.linalg.norm(np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]]), axis=1).sum()
+    )
+    scale = float(np.median(np.linalg.norm(dP, axis=1)))
+    length = np.linalg.norm(np.take(U, hi, axis=0) - np.take(U, hj, axis=0), axis=1)
     m = len(F)
+    nh = len(hi)
     wx, wy = hw * dP[:, 0], hw * dP[:, 1]
+    s_area = 1.0
     it = 0
     while it < max_iterations:
         it += 1
@@ -109,20 +161,58 @@ def keep_border_lengths(
         # The rotation nearest to S (its polar factor), in closed form for 2 x 2.
         th = np.arctan2(s10 - s01, s00 + s11)
         c, s = np.tile(np.cos(th), 3), np.tile(np.sin(th), 3)
-        rx = c * wx - s * wy
-        ry = s * wx + c * wy
         d = np.take(dU, border, axis=0)
         d = d / np.maximum(np.linalg.norm(d, axis=1), 1e-300)[:, None] * (wb * blen)[:, None]
-        rx = np.concatenate([rx, d[:, 0]])
-        ry = np.concatenate([ry, d[:, 1]])
-        b = np.stack(
-            [np.bincount(ei, r, n) - np.bincount(ej, r, n) for r in (rx, ry)],
-            axis=1,
+        # Columns: the rest shapes' pull (x, y), then the held edges' pull (x, y).
+        r = np.zeros((nh + len(bi), 4))
+        r[:nh, 0] = c * wx - s * wy
+        r[:nh, 1] = s * wx + c * wy
+        r[nh:, 2:] = d
+        b = np.empty((n, 4))
+        for col in range(4):
+            b[:, col] = np.bincount(ei, r[:, col], n) - np.bincount(ej, r[:, col], n)
+        b[0, 2:] += 1e-9 * wb * U[0]
+        X = lu.solve(b)
+        Ur, Uh = X[:, :2], X[:, 2:]
+        if true_area:
+            s_area = _area_scale(F, Ur, Uh, target, s_area)
+        U_new = s_area * Ur + Uh
+        # The shape has settled when no edge length moves (a slow rigid drift may remain).
+        new_length = np.linalg.norm(
+            np.take(U_new, hi, axis=0) - np.take(U_new, hj, axis=0), axis=1
         )
-        b[0] += 1e-9 * wb * U[0]
-        U_new = lu.solve(b)
-        step = float(np.abs(U_new - U).max())
-        U = U_new
-        if step <= tolerance * size:
+        step = float(np.abs(new_length - length).max())
+        U, length = U_new, new_length
+        if step <= tolerance * scale:
             break
     return U, it
+
+
+def refine(
+    V: NDArray[np.float64],
+    F: NDArray[np.int64],
+    UV: NDArray[np.float64],
+    *,
+    held: NDArray[np.int64] | None = None,
+    true_area: bool = True,
+    **options,
+) -> tuple[NDArray[np.float64] | None, str]:
+    """``keep_border_lengths`` with the area held, then (where that flips a triangle: a
+    border held all round that encloses less than the 3D area) without it.
+
+    ``options``: further keywords of ``keep_border_lengths``. Returns ``(UV, what)``: the
+    flip-free layout and "border + area" or "border"; or
+    ``(None, "")`` when both flip. Each refusal is logged as a warning.
+    """
+    for area in (True, False) if true_area else (False,):
+        U, steps = keep_border_lengths(V, F, UV, held=held, true_area=area, **options)
+        e1 = U[F[:, 1]] - U[F[:, 0]]
+        e2 = U[F[:, 2]] - U[F[:, 0]]
+        if np.all(np.isfinite(U)) and np.all(e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0] > 0):
+            log.debug("border-length refinement in %d iterations", steps)
+            return U, "border + area" if area else "border"
+        log.warning(
+            "abf: the border-length refinement%s flips triangles",
+            " with the 3D area" if area else "",
+        )
+    return None, ""

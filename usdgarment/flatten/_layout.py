@@ -3,10 +3,10 @@ the rigid placement of a finished pattern."""
 
 import numpy as np
 import scipy.sparse as sp
-import scipy.sparse.linalg as spla
 from numpy.typing import NDArray
 
 from usdgarment.flatten._mesh import DiskTopology, signed_areas
+from usdgarment.flatten._solve import SPDSolver
 
 
 def far_pair(V: NDArray[np.float64]) -> tuple[int, int]:
@@ -46,11 +46,16 @@ def layout_from_angles(
     ufix = np.array([0.0, 1.0], complex)
     free = np.setdiff1d(np.arange(n), fixed)
     Af = A[:, free]
-    M = (Af.conj().T @ Af).tocsc()
+    M = (Af.conj().T @ Af).tocsr()
     rhs = -(Af.conj().T @ (A[:, fixed] @ ufix))
+    # The Hermitian normal equations as the real symmetric positive definite system
+    # [Re M, -Im M; Im M, Re M] [x; y] = [Re r; Im r] (SuperLU's complex factorisation
+    # is several times slower on the same pattern).
+    Mr = sp.bmat([[M.real, -M.imag], [M.imag, M.real]], format="csr")
+    xy = SPDSolver(Mr).solve(np.concatenate([rhs.real, rhs.imag]))
     u = np.empty(n, complex)
     u[fixed] = ufix
-    u[free] = spla.splu(M, permc_spec="MMD_AT_PLUS_A").solve(rhs)
+    u[free] = xy[: len(free)] + 1j * xy[len(free) :]
     return np.column_stack([u.real, u.imag])
 
 
@@ -73,7 +78,7 @@ def tutte(V: NDArray[np.float64], F: NDArray[np.int64], topo: DiskTopology) -> N
     if len(inner):
         Lii = L[inner][:, inner].tocsc()
         rhs = -(L[inner][:, loop] @ UV[loop])
-        UV[inner] = spla.splu(Lii).solve(rhs)
+        UV[inner] = SPDSolver(Lii).solve(rhs)
     return UV
 
 

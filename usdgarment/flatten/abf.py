@@ -9,16 +9,16 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
-import scipy.sparse.linalg as spla
 from numpy.typing import ArrayLike, NDArray
 
-from usdgarment.flatten._border import keep_border_lengths
+from usdgarment.flatten._border import refine
 from usdgarment.flatten._layout import far_pair, layout_from_angles, place, tutte
 from usdgarment.flatten._mesh import DiskTopology, check_panel, corner_angles, signed_areas
+from usdgarment.flatten._solve import SPDSolver
 
 log = logging.getLogger(__name__)
 
-__all__ = ["ABFInfo", "abf"]
+__all__ = ["ABFInfo", "abf", "true_size"]
 
 
 @dataclass(frozen=True)
@@ -45,6 +45,30 @@ class ABFInfo:
     converged: bool
     clamped: int
     angles: NDArray[np.float64]
+
+
+def _check_direction(direction) -> NDArray[np.float64] | None:
+    if direction is None:
+        return None
+    d = np.asarray(direction, dtype=np.float64)
+    if d.shape != (3,) or not np.all(np.isfinite(d)) or not np.linalg.norm(d) > 0:
+        raise ValueError(f"direction must be a finite non-zero (3,) vector, got {direction!r}")
+    return d
+
+
+def _check_sewn(sewn, n: int) -> NDArray[np.int64] | None:
+    if sewn is None:
+        return None
+    held = np.asarray(sewn)
+    if held.size and (
+        held.ndim != 2
+        or held.shape[1] != 2
+        or not np.issubdtype(held.dtype, np.integer)
+        or held.min() < 0
+        or held.max() >= n
+    ):
+        raise ValueError(f"sewn must be a (k,2) int array of vertex pairs of V, got {sewn!r}")
+    return held.reshape(-1, 2).astype(np.int64)
 
 
 def _optimal_angles(phi, topo, min_angle):
@@ -117,6 +141,7 @@ def _solve_angles(beta, topo, max_iterations, tolerance):
     qr = 3 * tt + np.tile(np.repeat(np.arange(3), 3), m)  # 3x3 blocks of Q, row-major
     qc = 3 * tt + np.tile(np.arange(3), 3 * m)
     alpha = beta.copy()
+    order = None  # the fill-reducing order of the reduced system: one pattern for all steps
     mu1 = np.zeros(m)
     mu2 = np.zeros(2 * k)
     residual = np.inf
@@ -153,14 +178,10 @@ def _solve_angles(beta, topo, max_iterations, tolerance):
             Q = sp.csr_matrix((Qb.ravel(), (qr, qc)), shape=(3 * m, 3 * m))
             z = li * np.repeat(r1 / D, 3)
             rhs = c2 - J2 @ (y + z)
-            S = (J2 @ Q @ J2.T).tocsc()
-            lu = spla.splu(
-                S,
-                permc_spec="MMD_AT_PLUS_A",
-                diag_pivot_thresh=0.0,
-                options={"SymmetricMode": True},
-            )
-            mu2 = lu.solve(rhs)
+            S = J2 @ Q @ J2.T
+            solver = SPDSolver(S, order)
+            order = solver.order
+            mu2 = solver.solve(rhs)
             j2mu = J2.T @ mu2
         else:
             j2mu = np.zeros(3 * m)
@@ -188,6 +209,8 @@ def abf(
     min_angle: float = np.radians(1.0),
     direction: ArrayLike | None = None,
     border_lengths: bool = False,
+    sewn: ArrayLike | None = None,
+    true_area: bool = True,
     return_info: bool = False,
 ) -> NDArray[np.float64] | tuple[NDArray[np.float64], ABFInfo]:
     """Unfold one disk-topology panel into the plane with ABF++ (paper Sec. 4.4, SLMB05).
@@ -215,13 +238,19 @@ def abf(
     a flipped layout) the pattern falls back to the layout from the 3D angles (LSCM-like),
     then to a Tutte embedding, which never flips. ``return_info`` tells which was used.
 
-    With ``border_lengths=True`` the layout is then refined so that every border edge
-    keeps its 3D length (an as-rigid-as-possible local/global iteration with a heavily
-    weighted border-length term, ``usdgarment.flatten._border``): the two sides of a seam
-    of a nearly developable garment then come out the same length, which ABF++ alone
-    does not give (its near-conformal scale drifts along the border by a few percent,
-    Sec. 4.4). The pattern keeps that true size (no area rescale) and ``method`` gets
-    " + border"; a refinement that would flip a triangle is dropped with a warning.
+    With ``border_lengths=True`` the layout is then refined so that every sewn border
+    edge (``sewn``; without it, every border edge) keeps its 3D length and, with
+    ``true_area``, the pattern keeps the 3D area (an as-rigid-as-possible local/global
+    iteration with a heavily weighted border-length term and one scale of the triangles'
+    rest shapes solved for the area, ``usdgarment.flatten._border``): the two sides of a
+    seam of a nearly developable garment then come out the same length and the piece true
+    size, which ABF++ alone does not give (its near-conformal scale drifts along the
+    border by a few percent, Sec. 4.4), and holding the border alone does not give either
+    (the interior area drifts: a piece of positive curvature comes out small). ``method``
+    gets " + border + area". Where the area cannot be held without flipping a triangle (a
+    border held all round that encloses less than the 3D area) the border alone is held
+    (" + border", no area rescale); a refinement that flips even so is dropped; both with a
+    warning.
 
     Parameters
     ----------
@@ -233,6 +262,9 @@ def abf(
     min_angle : smallest optimal angle (radians), for near-degenerate triangles.
     direction : optional (3,) vector (e.g. the grain / body-part axis) to point along +y.
     border_lengths : refine the layout so that border (seam) edges keep their 3D lengths.
+    sewn : optional (k,2) int array, vertex pairs of the border edges that are sewn (seams,
+        dart legs), the ones ``border_lengths`` holds; the rest of the border is free.
+    true_area : with ``border_lengths``, also hold the pattern area at the 3D area.
     return_info : also return an ``ABFInfo``.
 
     Returns
@@ -253,11 +285,8 @@ def abf(
         raise ValueError(f"tolerance must be positive, got {tolerance!r}")
     if not 0 < min_angle < np.pi / 3:
         raise ValueError(f"min_angle must be in (0, pi/3), got {min_angle!r}")
-    d = None
-    if direction is not None:
-        d = np.asarray(direction, dtype=np.float64)
-        if d.shape != (3,) or not np.all(np.isfinite(d)) or not np.linalg.norm(d) > 0:
-            raise ValueError(f"direction must be a finite non-zero (3,) vector, got {direction!r}")
+    d = _check_direction(direction)
+    held = _check_sewn(sewn, len(V))
     n, m = len(V), len(F)
     A3 = np.linalg.norm(np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]]), axis=1)
     if not A3.sum() > 0:
@@ -306,13 +335,64 @@ def abf(
     rescale = True
     if border_lengths:
         UV = UV * np.sqrt(A3.sum() / (2.0 * np.abs(signed_areas(F, UV)).sum()))
-        refined, steps = keep_border_lengths(V, F, UV)
-        if np.all(np.isfinite(refined)) and not np.any(signed_areas(F, refined) <= 0):
-            UV, rescale, method = refined, False, method + " + border"
-            log.debug("abf: border-length refinement in %d iterations", steps)
-        else:
-            log.warning("abf: the border-length refinement flips triangles; keeping %s", method)
+        refined, what = refine(V, F, UV, held=held, true_area=true_area)
+        if refined is not None:
+            UV, rescale, method = refined, False, f"{method} + {what}"
     UV = place(V, F, UV, d, rescale=rescale)
     if return_info:
         return UV, ABFInfo(method, iters, residual, converged, clamped, alpha)
     return UV
+
+
+def true_size(
+    V: ArrayLike,
+    F: ArrayLike,
+    UV: ArrayLike,
+    *,
+    sewn: ArrayLike | None = None,
+    direction: ArrayLike | None = None,
+) -> NDArray[np.float64]:
+    """A pattern of the panel ``(V, F)`` made true size: from the layout ``UV`` (e.g.
+    ``abf``'s), the sewn border edges keep their 3D lengths and the pattern keeps the 3D
+    area (the refinement of ``abf(..., border_lengths=True)``, started from ``UV``).
+
+    Both sides of a seam, and both legs of a dart, are the same 3D edges, so they come out
+    equally long; the free border (``sewn`` lists only the sewn edges) and the interior
+    take up the area. Where that would flip a triangle the sewn edges alone are held (no
+    area), then ``UV`` is kept; both with a warning. The result is centred and rotated as
+    ``abf`` does (``direction`` along +y).
+
+    Parameters
+    ----------
+    V : (n,3) cm; F : (m,3) int, one disk panel as for ``abf``.
+    UV : (n,2) cm, a flip-free layout of it.
+    sewn : (k,2) int vertex pairs, the sewn border edges; None: the whole border.
+    direction : optional (3,) vector to point along +y.
+
+    Returns
+    -------
+    UV : (n,2) float64, cm.
+
+    Raises
+    ------
+    ValueError
+        On malformed arrays (naming the argument), a non-disk ``F``, or a ``UV`` that
+        flips a triangle.
+    """
+    V, F = check_panel(V, F)
+    DiskTopology(F, len(V))
+    U = np.asarray(UV, dtype=np.float64)
+    if U.shape != (len(V), 2) or not np.all(np.isfinite(U)):
+        raise ValueError(f"UV must be a finite ({len(V)},2) array, got shape {U.shape}")
+    if np.any(signed_areas(F, U) <= 0):
+        raise ValueError("UV flips a triangle; true_size needs a flip-free layout")
+    d = _check_direction(direction)
+    # Held ten times as hard as abf's refinement: seams within 0.1 % of their 3D length
+    # while the area moves (docs/develop/README.md).
+    refined, _ = refine(
+        V, F, U, held=_check_sewn(sewn, len(V)), border_weight=1.0e4, tolerance=1e-5
+    )
+    if refined is None:
+        log.warning("true_size: keeping the given layout")
+        refined = U
+    return place(V, F, refined, d, rescale=False)
