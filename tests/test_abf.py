@@ -446,3 +446,40 @@ def test_border_lengths_leave_a_developable_panel_isometric():
     UV = abf(V, F, direction=[0.0, 0.0, 1.0], border_lengths=True)
     np.testing.assert_allclose(_edge_lengths(UV, F), _edge_lengths(V, F), rtol=1e-6)
     np.testing.assert_allclose(UV[1] - UV[0], [0.0, height / 6], atol=1e-6)
+
+
+# ------------------------------------------------ solves (labelling, reused factorisation)
+
+
+def test_shuffled_vertices_give_the_same_pattern():
+    # The solves are put in a fill-reducing order of their own, so the vertex labelling
+    # changes neither the pattern (beyond round-off) nor the work.
+    V, F = _sphere_cap(np.pi / 2, nr=20, nt=40)
+    V = V * [1.0, 0.7, 1.0]  # no symmetry: the placement is well defined
+    p = np.random.default_rng(3).permutation(len(V))
+    inv = np.empty_like(p)
+    inv[p] = np.arange(len(p))
+    UV, info = abf(V, F, return_info=True)
+    UVs, infos = abf(V[p], inv[F], return_info=True)
+    assert infos.iterations == info.iterations and infos.converged
+    np.testing.assert_allclose(infos.angles, info.angles, atol=1e-10)
+    np.testing.assert_allclose(_edge_lengths(UVs, inv[F]), _edge_lengths(UV, F), rtol=1e-8)
+
+
+def test_conjugate_gradients_with_a_nearby_factorisation():
+    import scipy.sparse as sp
+
+    from usdgarment.flatten._solve import SPDSolver
+    from usdgarment.flatten.abf import _pcg
+
+    rng = np.random.default_rng(0)
+    n = 200
+    B = sp.random(n, n, density=0.02, random_state=1)
+    A = (B @ B.T + sp.identity(n) * 2.0).tocsr()
+    b = rng.normal(size=n)
+    x = np.linalg.solve(A.toarray(), b)
+    near = SPDSolver(A * 1.05 + sp.diags(rng.uniform(0, 0.05, n)))
+    got = _pcg(lambda v: A @ v, b, near.solve, np.zeros(n))
+    np.testing.assert_allclose(got, x, atol=1e-9 * np.abs(x).max())
+    assert _pcg(lambda v: A @ v, b, near.solve, np.zeros(n), max_iterations=1) is None
+    np.testing.assert_allclose(SPDSolver(A).solve(b), x, rtol=1e-10)

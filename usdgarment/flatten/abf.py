@@ -130,8 +130,10 @@ def _solve_angles(beta, topo, max_iterations, tolerance):
     constraint is a sum of one-angle terms (the log form of the sine constraint makes this
     exact, where SLMB05's product form drops off-diagonal terms). Eliminating d_alpha and
     then the diagonal block D = J1 Lam^-1 J1^T leaves SLMB05's small system in mu2 alone,
-    ``J2 Q J2^T mu2 = r`` with Q = Lam^-1 - Lam^-1 J1^T D^-1 J1 Lam^-1 (3x3 blocks),
-    one sparse symmetric positive definite factorisation per step.
+    ``J2 Q J2^T mu2 = r`` with Q = Lam^-1 - Lam^-1 J1^T D^-1 J1 Lam^-1 (3x3 blocks), a
+    sparse symmetric positive definite system: factored on the first step, then solved by
+    conjugate gradients preconditioned with the last factorisation (refactored when those
+    do not converge in a few iterations).
     """
     m = topo.m
     k = len(topo.interior)
@@ -141,7 +143,8 @@ def _solve_angles(beta, topo, max_iterations, tolerance):
     qr = 3 * tt + np.tile(np.repeat(np.arange(3), 3), m)  # 3x3 blocks of Q, row-major
     qc = 3 * tt + np.tile(np.arange(3), 3 * m)
     alpha = beta.copy()
-    order = None  # the fill-reducing order of the reduced system: one pattern for all steps
+    solver = None  # the reduced system's last factorisation (its order: one pattern)
+    factored = 0
     mu1 = np.zeros(m)
     mu2 = np.zeros(2 * k)
     residual = np.inf
@@ -178,10 +181,18 @@ def _solve_angles(beta, topo, max_iterations, tolerance):
             Q = sp.csr_matrix((Qb.ravel(), (qr, qc)), shape=(3 * m, 3 * m))
             z = li * np.repeat(r1 / D, 3)
             rhs = c2 - J2 @ (y + z)
-            S = J2 @ Q @ J2.T
-            solver = SPDSolver(S, order)
-            order = solver.order
-            mu2 = solver.solve(rhs)
+            J2T = J2.T.tocsr()
+            new = None
+            if solver is not None:
+                # The last factorisation preconditions conjugate gradients on this step's
+                # system (S x computed as J2 (Q (J2^T x)), S never formed); refactor only
+                # when that does not converge in a few iterations.
+                new = _pcg(_Product(J2, Q, J2T), rhs, solver.solve, mu2)
+            if new is None:
+                solver = SPDSolver(J2 @ Q @ J2T, None if solver is None else solver.order)
+                new = solver.solve(rhs)
+                factored += 1
+            mu2 = new
             j2mu = J2.T @ mu2
         else:
             j2mu = np.zeros(3 * m)
@@ -196,8 +207,41 @@ def _solve_angles(beta, topo, max_iterations, tolerance):
         s = min(1.0, float(lim.min()))
         log.debug("it %d residual %.3g step %.3g", it, residual, s)
         alpha = alpha + s * step
+    log.debug("abf: %d Newton steps, %d factorisations", it, factored)
     # Without convergence the iterates may wander: keep the one nearest to a KKT point.
     return best[1], it, float(best[0])
+
+
+class _Product:
+    """x -> A (B (C x)) for sparse A, B, C."""
+
+    def __init__(self, A, B, C):
+        self.A, self.B, self.C = A, B, C
+
+    def __call__(self, x):
+        return self.A @ (self.B @ (self.C @ x))
+
+
+def _pcg(matvec, b, precondition, x0, *, rtol=1e-11, max_iterations=8):
+    """Preconditioned conjugate gradients on the SPD system ``matvec(x) = b`` from ``x0``;
+    None unless |b - matvec(x)| <= rtol |b| within ``max_iterations``."""
+    x = x0.copy()
+    r = b - matvec(x)
+    bound = rtol * float(np.linalg.norm(b))
+    z = precondition(r)
+    p = z.copy()
+    rz = float(r @ z)
+    for _ in range(max_iterations):
+        if np.linalg.norm(r) <= bound:
+            return x
+        Ap = matvec(p)
+        a = rz / float(p @ Ap)
+        x += a * p
+        r -= a * Ap
+        z = precondition(r)
+        rz, rz_old = float(r @ z), rz
+        p = z + (rz / rz_old) * p
+    return x if np.linalg.norm(r) <= bound else None
 
 
 def abf(
