@@ -44,18 +44,24 @@ def _local_frames(V: NDArray, F: NDArray) -> NDArray[np.float64]:
     return P
 
 
-def _area(F: NDArray, U: NDArray) -> float:
-    e1 = U[F[:, 1]] - U[F[:, 0]]
-    e2 = U[F[:, 2]] - U[F[:, 0]]
-    return 0.5 * float((e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]).sum())
+def _edges(F: NDArray, U: NDArray) -> tuple[NDArray, NDArray]:
+    # np.take: row gathers several times as fast as fancy indexing (the same values).
+    U0 = np.take(U, F[:, 0], axis=0)
+    return np.take(U, F[:, 1], axis=0) - U0, np.take(U, F[:, 2], axis=0) - U0
 
 
 def _area_scale(F: NDArray, Ur: NDArray, Uh: NDArray, target: float, s0: float) -> float:
     """The ``s`` nearest ``s0`` with area(s Ur + Uh) == target (a quadratic in s); the
     minimiser of |area - target| when no real root exists."""
-    a = _area(F, Ur)
-    c = _area(F, Uh)
-    b = _area(F, Ur + Uh) - a - c
+    r1, r2 = _edges(F, Ur)
+    h1, h2 = _edges(F, Uh)
+    a = 0.5 * float((r1[:, 0] * r2[:, 1] - r1[:, 1] * r2[:, 0]).sum())
+    c = 0.5 * float((h1[:, 0] * h2[:, 1] - h1[:, 1] * h2[:, 0]).sum())
+    b = 0.5 * float(
+        (
+            r1[:, 0] * h2[:, 1] - r1[:, 1] * h2[:, 0] + h1[:, 0] * r2[:, 1] - h1[:, 1] * r2[:, 0]
+        ).sum()
+    )
     if abs(a) < 1e-300:
         return s0 if abs(b) < 1e-300 else (target - c) / b
     disc = b * b - 4 * a * (c - target)
@@ -84,7 +90,7 @@ def keep_border_lengths(
     |(u_i - u_j) - l_ij d_ij|^2 with l_ij the 3D length and d_ij the 2D direction of the
     last iterate. ``s`` = 1 without ``true_area``; with it, each global step takes the s
     that makes the pattern area equal to the 3D area. The system matrix is fixed:
-    factored once, four right-hand sides per iteration.
+    factored once, four right-hand sides per iteration (two without ``true_area``).
 
     Parameters
     ----------
@@ -134,6 +140,12 @@ def keep_border_lengths(
         (np.concatenate([ew, ew, -ew, -ew]), (np.r_[ei, ej, ei, ej], np.r_[ei, ej, ej, ei])),
         shape=(n, n),
     ).tocsc()
+    # b = sum over edges (i, j) of +r at i and -r at j.
+    k = np.arange(len(ei))
+    incidence = sp.csr_matrix(
+        (np.r_[np.ones(len(ei)), -np.ones(len(ei))], (np.r_[ei, ej], np.r_[k, k])),
+        shape=(n, len(ei)),
+    )
     # Translation is free; one vertex is held by a tiny regulariser towards its place.
     reg = sp.csc_matrix(([1e-9 * wb], ([0], [0])), shape=(n, n))
     lu = SPDSolver(L + reg)
@@ -142,7 +154,8 @@ def keep_border_lengths(
         np.linalg.norm(np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]]), axis=1).sum()
     )
     scale = float(np.median(np.linalg.norm(dP, axis=1)))
-    length = np.linalg.norm(np.take(U, hi, axis=0) - np.take(U, hj, axis=0), axis=1)
+    e = np.take(U, hi, axis=0) - np.take(U, hj, axis=0)
+    length = np.sqrt((e * e).sum(1))
     m = len(F)
     nh = len(hi)
     wx, wy = hw * dP[:, 0], hw * dP[:, 1]
@@ -159,28 +172,32 @@ def keep_border_lengths(
         s10 = (uy * wx).reshape(3, m).sum(0)
         s11 = (uy * wy).reshape(3, m).sum(0)
         # The rotation nearest to S (its polar factor), in closed form for 2 x 2.
-        th = np.arctan2(s10 - s01, s00 + s11)
-        c, s = np.tile(np.cos(th), 3), np.tile(np.sin(th), 3)
+        cs, sn = s00 + s11, s10 - s01
+        h = np.hypot(cs, sn)
+        h[h == 0] = 1.0
+        c, s = np.tile(cs / h, 3), np.tile(sn / h, 3)
+        c[np.tile(cs == 0, 3) & (np.tile(sn, 3) == 0)] = 1.0
         d = np.take(dU, border, axis=0)
-        d = d / np.maximum(np.linalg.norm(d, axis=1), 1e-300)[:, None] * (wb * blen)[:, None]
-        # Columns: the rest shapes' pull (x, y), then the held edges' pull (x, y).
-        r = np.zeros((nh + len(bi), 4))
+        d = d / np.maximum(np.sqrt((d * d).sum(1)), 1e-300)[:, None] * (wb * blen)[:, None]
+        # Columns: the rest shapes' pull (x, y), then the held edges' pull (x, y); both
+        # together when s stays 1.
+        cols = 4 if true_area else 2
+        r = np.zeros((nh + len(bi), cols))
         r[:nh, 0] = c * wx - s * wy
         r[:nh, 1] = s * wx + c * wy
-        r[nh:, 2:] = d
-        b = np.empty((n, 4))
-        for col in range(4):
-            b[:, col] = np.bincount(ei, r[:, col], n) - np.bincount(ej, r[:, col], n)
-        b[0, 2:] += 1e-9 * wb * U[0]
+        r[nh:, cols - 2 :] = d
+        b = incidence @ r
+        b[0, cols - 2 :] += 1e-9 * wb * U[0]
         X = lu.solve(b)
-        Ur, Uh = X[:, :2], X[:, 2:]
         if true_area:
+            Ur, Uh = X[:, :2], X[:, 2:]
             s_area = _area_scale(F, Ur, Uh, target, s_area)
-        U_new = s_area * Ur + Uh
+            U_new = s_area * Ur + Uh
+        else:
+            U_new = X
         # The shape has settled when no edge length moves (a slow rigid drift may remain).
-        new_length = np.linalg.norm(
-            np.take(U_new, hi, axis=0) - np.take(U_new, hj, axis=0), axis=1
-        )
+        e = np.take(U_new, hi, axis=0) - np.take(U_new, hj, axis=0)
+        new_length = np.sqrt((e * e).sum(1))
         step = float(np.abs(new_length - length).max())
         U, length = U_new, new_length
         if step <= tolerance * scale:

@@ -432,9 +432,16 @@ def true_size(
         raise ValueError("UV flips a triangle; true_size needs a flip-free layout")
     d = _check_direction(direction)
     # Held ten times as hard as abf's refinement: seams within 0.1 % of their 3D length
-    # while the area moves (docs/develop/README.md).
+    # while the area moves; from a seam-true start 50 iterations hold the seams within
+    # 0.05 % on the bundled garments (docs/flatten/README.md).
     refined, _ = refine(
-        V, F, U, held=_check_sewn(sewn, len(V)), border_weight=1.0e4, tolerance=1e-5
+        V,
+        F,
+        U,
+        held=_check_sewn(sewn, len(V)),
+        border_weight=1.0e4,
+        tolerance=1e-5,
+        max_iterations=50,
     )
     if refined is None:
         log.warning("true_size: keeping the given layout")
