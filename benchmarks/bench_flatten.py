@@ -165,7 +165,7 @@ def bench_flatten_set(names=None):
         for label, (V, F) in ((name, (V0, F0)), (f"{name}_shuffled", _shuffled(V0, F0))):
             t_abf, (UV, info) = _best_of(lambda V=V, F=F: abf(V, F, return_info=True), 2)
             t_lscm, uv = _best_of(lambda V=V, F=F: _lscm(igl, V, F), 2)
-            out[label] = {
+            figures = {
                 "faces": len(F),
                 "abf_s": round(t_abf, 4),
                 "igl_lscm_s": round(t_lscm, 4),
@@ -176,6 +176,7 @@ def bench_flatten_set(names=None):
                 "lscm_angle_error_deg": round(metrics.angle_error(V, F, uv) * 180 / np.pi, 5),
                 "abf_flipped": int(metrics.flipped(F, UV)),
             }
+            out.update({f"{label}.{k}": v for k, v in figures.items()})
     return out
 
 
