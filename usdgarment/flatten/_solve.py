@@ -14,6 +14,20 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from numpy.typing import NDArray
 from scipy.sparse.csgraph import reverse_cuthill_mckee
+from threadpoolctl import ThreadpoolController
+
+_BLAS: ThreadpoolController | None = None
+
+
+def one_blas_thread():
+    """Context manager: BLAS on one thread. SuperLU's supernodes are small, and threaded
+    BLAS only adds overhead on them (on a loaded 2-core machine the 14k-face deep cap's
+    unfolding took 1.7 times as long with OpenBLAS's two threads). Process-wide while it
+    lasts: the flattening runs alone in ``process``."""
+    global _BLAS
+    if _BLAS is None:
+        _BLAS = ThreadpoolController()
+    return _BLAS.limit(limits=1, user_api="blas")
 
 
 def fill_order(M: sp.spmatrix) -> NDArray[np.int64]:

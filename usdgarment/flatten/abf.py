@@ -14,7 +14,7 @@ from numpy.typing import ArrayLike, NDArray
 from usdgarment.flatten._border import refine
 from usdgarment.flatten._layout import far_pair, layout_from_angles, place, tutte
 from usdgarment.flatten._mesh import DiskTopology, check_panel, corner_angles, signed_areas
-from usdgarment.flatten._solve import SPDSolver
+from usdgarment.flatten._solve import SPDSolver, one_blas_thread
 
 log = logging.getLogger(__name__)
 
@@ -224,22 +224,23 @@ class _Product:
 
 def _pcg(matvec, b, precondition, x0, *, rtol=1e-11, max_iterations=8):
     """Preconditioned conjugate gradients on the SPD system ``matvec(x) = b`` from ``x0``;
-    None unless |b - matvec(x)| <= rtol |b| within ``max_iterations``."""
+    None unless |b - matvec(x)| <= rtol |b| within ``max_iterations``. (np.dot: the
+    1-D ``@`` goes through threaded BLAS, ten times slower here on a loaded machine.)"""
     x = x0.copy()
     r = b - matvec(x)
     bound = rtol * float(np.linalg.norm(b))
     z = precondition(r)
     p = z.copy()
-    rz = float(r @ z)
+    rz = float(np.dot(r, z))
     for _ in range(max_iterations):
         if np.linalg.norm(r) <= bound:
             return x
         Ap = matvec(p)
-        a = rz / float(p @ Ap)
+        a = rz / float(np.dot(p, Ap))
         x += a * p
         r -= a * Ap
         z = precondition(r)
-        rz, rz_old = float(r @ z), rz
+        rz, rz_old = float(np.dot(r, z)), rz
         p = z + (rz / rz_old) * p
     return x if np.linalg.norm(r) <= bound else None
 
@@ -322,6 +323,33 @@ def abf(
         On malformed arrays or when ``F`` is not a disk (closed, holes, several parts,
         non-manifold or inconsistently oriented).
     """
+    with one_blas_thread():
+        return _abf(
+            V,
+            F,
+            max_iterations,
+            tolerance,
+            min_angle,
+            direction,
+            border_lengths,
+            sewn,
+            true_area,
+            return_info,
+        )
+
+
+def _abf(
+    V,
+    F,
+    max_iterations,
+    tolerance,
+    min_angle,
+    direction,
+    border_lengths,
+    sewn,
+    true_area,
+    return_info,
+):
     V, F = check_panel(V, F)
     if not (isinstance(max_iterations, int | np.integer) and max_iterations >= 0):
         raise ValueError(f"max_iterations must be a non-negative int, got {max_iterations!r}")
@@ -423,6 +451,11 @@ def true_size(
         On malformed arrays (naming the argument), a non-disk ``F``, or a ``UV`` that
         flips a triangle.
     """
+    with one_blas_thread():
+        return _true_size(V, F, UV, sewn, direction)
+
+
+def _true_size(V, F, UV, sewn, direction):
     V, F = check_panel(V, F)
     DiskTopology(F, len(V))
     U = np.asarray(UV, dtype=np.float64)
