@@ -12,6 +12,14 @@ import usdgarment as ug
 from usdgarment.metrics import l2_stretch
 
 
+def _area(X, F):
+    """Total area of triangles ``F`` over points ``X`` (n,2) or (n,3)."""
+    X = np.column_stack([X, np.zeros(len(X))]) if X.shape[1] == 2 else X
+    return 0.5 * float(
+        np.linalg.norm(np.cross(X[F[:, 1]] - X[F[:, 0]], X[F[:, 2]] - X[F[:, 0]]), axis=1).sum()
+    )
+
+
 @pytest.fixture(scope="module")
 def bra():
     scene = ug.load(ug.example("bra"))
@@ -51,9 +59,10 @@ def test_garment_panels_table_patterns_and_poses(bra):
         Fp = g.pattern_faces(name)
         assert UV.shape[1] == 2 and Fp.max() < len(UV)
         assert len(Fp) == np.count_nonzero(panel == p)
-        # the pattern is the flattening: its stretch is Table 1's "after" figure
+        # the pattern is the panel unfolded at true size: nearly isometric, the 3D area
         pt = g._pattern(name)
-        assert l2_stretch(pt.V, pt.F, UV) == pytest.approx(g.table1[p]["stretch_after"], 1e-9)
+        assert 1.0 <= l2_stretch(pt.V, pt.F, UV) < 1.005
+        assert _area(UV, Fp) == pytest.approx(_area(pt.V, pt.F), rel=5e-3)
     t = scene.body.times
     rest, posed = g.pose(t[0]), g.pose(t[-1])
     assert rest.shape == posed.shape and rest.shape[1] == 3

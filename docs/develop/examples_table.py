@@ -37,7 +37,7 @@ def _with_body(r, iterations):
     )
     r.garment = g.with_points(V2)
     r.history = history
-    r.after = flatten_panels(r.garment, r.grains)
+    r.after = flatten_panels(r.garment, r.grains, true_size=True)
     return r
 
 
