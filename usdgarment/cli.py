@@ -1,11 +1,14 @@
 """The ``usdgarment`` command line: process, inspect, folds-demo.
 
 Exit status: 0 done; 2 bad input (one message naming the file and the prim path at
-fault); 1 an internal error.
+fault); 1 an internal error; 141 (128 + SIGPIPE, silently) when the reader of stdout
+closes the pipe early.
 """
 
 import argparse
 import logging
+import os
+import signal
 import sys
 from pathlib import Path
 
@@ -33,6 +36,14 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--iterations", type=int, default=None, help="developability iterations")
     p.add_argument("--fabric", default=None, help="fabric name (see usdgarment fabrics)")
     p.add_argument("--sketch", default=None, help="name or path of the GarmentSketch to use")
+    p.add_argument(
+        "--joint-map",
+        type=Path,
+        default=None,
+        metavar="FILE.json",
+        help="the limbs' joints, overriding the skeleton's structure: {\"head\": J, "
+        '"upperarm_l": J, "upperarm_r": J, "thigh_l": J, "thigh_r": J} (any subset)',
+    )
     p.add_argument("-q", "--quiet", action="store_true", help="no progress on stderr")
     _folds_arguments(p)
 
@@ -106,6 +117,18 @@ def _folds_options(args: argparse.Namespace) -> dict:
     return {name: getattr(args, name) for name in FOLDS_OPTIONS if getattr(args, name) is not None}
 
 
+def _joint_map(path: Path | None) -> dict | None:
+    """The ``--joint-map`` file's joint map (InputError naming the file when bad)."""
+    if path is None:
+        return None
+    from usdgarment.body.skeleton import parse_joint_map
+
+    try:
+        return parse_joint_map(path.read_text())
+    except (OSError, UnicodeDecodeError, ValueError) as error:
+        raise InputError(f"--joint-map: {error}", file=str(path)) from None
+
+
 def _run(args: argparse.Namespace) -> int:
     if args.command == "process":
         from usdgarment.pipeline import process
@@ -118,6 +141,7 @@ def _run(args: argparse.Namespace) -> int:
             sketch=args.sketch,
             quiet=args.quiet,
             folds=_folds_options(args),
+            joint_map=_joint_map(args.joint_map),
         )
         return 0
     if args.command == "inspect":
@@ -173,7 +197,16 @@ def main(argv: list[str] | None = None) -> int:
         stream=sys.stderr,
     )
     try:
-        return _run(args)
+        status = _run(args)
+        sys.stdout.flush()
+        return status
+    except BrokenPipeError:
+        # The reader closed the pipe (`usdgarment inspect X | head`): stop quietly, as Unix
+        # tools do on SIGPIPE. stdout goes to /dev/null so that the flush at exit is silent.
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
+        return 128 + signal.SIGPIPE
     except InputError as error:
         print(f"usdgarment: error: {error}", file=sys.stderr)
         return 2

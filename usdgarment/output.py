@@ -296,6 +296,7 @@ def _folds(
                 "name": body.pose_names[k],
                 "penetrating_vertices": int(count),
                 "min_distance_cm": round(float(dmin), 4),
+                "penetration_tolerance_cm": PENETRATION_TOLERANCE_CM,
             }
         )
     return mesh, np.asarray(points), rows

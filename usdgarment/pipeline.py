@@ -123,8 +123,12 @@ def run(
     fabric: str | None = None,
     progress: Progress | None = None,
     voxel: float = 1.0,
+    joint_map: Mapping[str, str] | None = None,
 ) -> Result:
-    """Compute the developable garment and its patterns for one sketch (nothing written)."""
+    """Compute the developable garment and its patterns for one sketch (nothing written).
+
+    ``joint_map``: the limbs' joints (``usdgarment.body.JOINT_MAP_KEYS``), overriding the
+    sketch's ``garment:jointMap`` and the structure found from the skeleton."""
     from usdgarment.usd import read_scene
 
     progress = progress or Progress(quiet=True)
@@ -151,7 +155,7 @@ def run(
         f"sketch: {len(rough.F)} faces, {len(rough.panel_names)} panels "
         f"({', '.join(rough.panel_names)})"
     )
-    parts = body_parts(rough, body)
+    parts = body_parts(rough, body, joint_map=joint_map or sk.extra.get("joint_map"))
     part_of = {p: part for part in parts for p in part.panels}
     grains = [part_of[p].axis for p in range(len(rough.panel_names))]
     part_names = [part_of[p].name for p in range(len(rough.panel_names))]
@@ -207,11 +211,12 @@ def process(
     sketch: str | None = None,
     quiet: bool = False,
     folds: Mapping[str, object] | None = None,
+    joint_map: Mapping[str, str] | None = None,
 ) -> dict:
     """Run the whole job and write OUTDIR (see DESIGN.md); return the report.
 
     ``folds``: options of the posed folds (``usdgarment.output.FOLDS_OPTIONS``), checked
-    before any work.
+    before any work. ``joint_map``: as for ``run``.
     """
     from usdgarment.output import check_folds, write_outputs
 
@@ -222,7 +227,12 @@ def process(
     if outdir.exists() and not outdir.is_dir():
         raise InputError(f"output {outdir} exists and is not a folder")
     result = run(
-        input_path, iterations=iterations, sketch=sketch, fabric=fabric, progress=progress
+        input_path,
+        iterations=iterations,
+        sketch=sketch,
+        fabric=fabric,
+        progress=progress,
+        joint_map=joint_map,
     )
     outdir.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{outdir.name}.tmp.", dir=outdir.parent))

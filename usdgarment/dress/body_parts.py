@@ -5,12 +5,13 @@ roughly cylindrical parts (typically the arms, the legs and the torso)", and the
 rotated "so that the vertical axis corresponds to the major axis of the associated body
 part". The paper leaves the grouping to the sketch; here it is read from the skeleton:
 
-1. Every panel vertex takes the skin weights of the nearest body surface point
-   (:func:`usdgarment.body.transfer_weights`) and is labelled with the category of its
-   heaviest joint: ``arm`` (joint name containing upperarm, lowerarm, forearm, hand, a
-   finger name, elbow, wrist), ``leg`` (thigh, calf, shin, knee, foot, ball, toe) or
-   ``torso`` (everything else: pelvis, spine, clavicle, neck, head); limbs get the side of
-   their joint (``_l`` for +X, the body's left, ``_r`` for -X).
+1. The skeleton's spine, arms and legs are found from its hierarchy and rest geometry,
+   never from joint names (:func:`usdgarment.body.skeleton_structure`; an explicit joint
+   map overrides it). Every panel vertex takes the skin weights of the nearest body
+   surface point (:func:`usdgarment.body.transfer_weights`) and is labelled with the
+   category of its heaviest joint: ``arm_l`` / ``arm_r`` (the upper arm and everything
+   below it), ``leg_l`` / ``leg_r`` (the leg from the hip down) or ``torso`` (the spine,
+   the clavicles, everything else); ``_l`` is +X, the body's left, ``_r`` is -X.
 2. A panel that straddles the body's mid-plane (at least 10 % of its width on each side of
    the pelvis' x) belongs to the torso, whatever its weights (a skirt's lower half is
    skinned to the thighs but wraps both legs). Any other panel takes the limb label
@@ -27,6 +28,9 @@ part". The paper leaves the grouping to the sketch; here it is read from the ske
    dominated by joints the part must not follow: for the torso the arms, except the top
    30 % of the upper arm (the shoulder cap, so the armholes rise with a raised arm), for
    an arm the legs and the other arm, for a leg the arms and the other leg.
+5. A panel the sketch names a sleeve (``sleeve_left...``) or a leg (``leg_right...``)
+   needs that limb: a skeleton without it is bad input (naming the Skeleton prim and the
+   missing limbs).
 """
 
 from __future__ import annotations
@@ -38,27 +42,15 @@ import numpy as np
 from numpy.typing import NDArray
 
 from usdgarment.body.body import Body
+from usdgarment.body.skeleton import Skeleton, skeleton_structure
 from usdgarment.body.skinning import transfer_weights
+from usdgarment.errors import InputError
 from usdgarment.sketch.garment_mesh import GarmentMesh
 
 __all__ = ["BodyPart", "body_parts"]
 
 log = logging.getLogger(__name__)
 
-_ARM = (
-    "upperarm",
-    "lowerarm",
-    "forearm",
-    "hand",
-    "index",
-    "middle",
-    "pinky",
-    "ring",
-    "thumb",
-    "elbow",
-    "wrist",
-)
-_LEG = ("thigh", "calf", "shin", "knee", "foot", "ball", "toe")
 _SHOULDER = 0.3  # fraction of the upper arm, from the shoulder, that the torso follows
 
 
@@ -95,21 +87,17 @@ def _dominant_joints(body: Body) -> NDArray[np.int64]:
 def _skin_faces(
     name: str,
     body: Body,
-    cats: list[str],
-    short: list[str],
+    skeleton: Skeleton,
     dominant: NDArray[np.int64],
-    children: dict[int, list[int]],
 ) -> NDArray[np.int64]:
     """Rule 4: the body triangles part ``name`` may take skin weights from (``dominant``:
-    each body vertex's joint of largest weight; ``children``: each joint's children)."""
+    each body vertex's joint of largest weight)."""
+    cats = skeleton.category
     if name == "torso":
         banned = np.array([c.startswith("arm") for c in cats])[dominant]
         pos = body.bind_transforms[:, 3, :3]
-        for j, n in enumerate(short):
-            kids = children.get(j, [])
-            if "upperarm" not in n.lower() or not kids:
-                continue
-            bone = pos[kids[0]] - pos[j]
+        for arm, j in skeleton.shoulder.items():
+            bone = pos[skeleton.elbow[arm]] - pos[j]
             t = (body.points - pos[j]) @ bone / max(float(bone @ bone), 1e-12)
             banned[(dominant == j) & (t < _SHOULDER)] = False
     else:
@@ -118,23 +106,41 @@ def _skin_faces(
     return np.flatnonzero(keep).astype(np.int64)
 
 
-def _category(short: str, x: float) -> str:
-    s = short.lower()
-    side = "_l" if x >= 0.0 else "_r"
-    if any(k in s for k in _ARM):
-        return "arm" + side
-    if any(k in s for k in _LEG):
-        return "leg" + side
-    return "torso"
+_NEEDS = {"sleeve": "arm", "leg": "leg"}
+_SIDES = {"left": "l", "right": "r"}
+_LIMB_WORDS = {
+    "arm_l": "left arm",
+    "arm_r": "right arm",
+    "leg_l": "left leg",
+    "leg_r": "right leg",
+}
 
 
-def body_parts(garment: GarmentMesh, body: Body) -> tuple[BodyPart, ...]:
+def _needed_limbs(panel_names: tuple[str, ...]) -> dict[str, str]:
+    """Limb -> the first panel that needs it (rule 5)."""
+    out: dict[str, str] = {}
+    for name in panel_names:
+        words = name.split("_")
+        if len(words) >= 2 and words[0] in _NEEDS and words[1] in _SIDES:
+            out.setdefault(f"{_NEEDS[words[0]]}_{_SIDES[words[1]]}", name)
+    return out
+
+
+def body_parts(
+    garment: GarmentMesh,
+    body: Body,
+    *,
+    joint_map: dict[str, str] | None = None,
+    skeleton: Skeleton | None = None,
+) -> tuple[BodyPart, ...]:
     """Assign every panel to a body part and give each part its major axis (Sec. 6.1).
 
     Parameters
     ----------
     garment : the garment (V (n,3) cm, rest pose of ``body``).
     body : the skinned mannequin (rest points, faces, skin weights, bind transforms).
+    joint_map : optional explicit joints of the limbs (``usdgarment.body.JOINT_MAP_KEYS``).
+    skeleton : the body's structure when already known (else found from ``body``).
 
     Returns
     -------
@@ -144,13 +150,32 @@ def body_parts(garment: GarmentMesh, body: Body) -> tuple[BodyPart, ...]:
     Raises
     ------
     ValueError if the garment has no faces.
+    InputError (naming the body's file and Skeleton prim) for a bad joint map or a
+    skeleton without a limb that a panel needs.
     """
     if len(garment.F) == 0:
         raise ValueError("garment has no faces")
     J = len(body.joint_names)
     pos = body.bind_transforms[:, 3, :3]
-    short = [n.rsplit("/", 1)[-1] for n in body.joint_names]
-    cats = [_category(n, float(pos[j, 0])) for j, n in enumerate(short)]
+    if skeleton is None:
+        try:
+            skeleton = skeleton_structure(
+                body.joint_parents, pos, names=body.joint_names, joint_map=joint_map
+            )
+        except ValueError as error:
+            raise InputError(str(error), file=body.file, prim=body.skeleton_prim) from error
+    needed = _needed_limbs(garment.panel_names)
+    missing = skeleton.missing(sorted(needed))
+    if missing:
+        what = ", ".join(f"{_LIMB_WORDS[m]} (for panel {needed[m]})" for m in missing)
+        raise InputError(
+            f"the skeleton has no {what}: found no chain of joints branching off the spine "
+            f"there; add the limb's joints or name them in a joint map "
+            f"(garment:jointMap on the sketch, or --joint-map FILE.json)",
+            file=body.file,
+            prim=body.skeleton_prim,
+        )
+    cats = list(skeleton.category)
     used = np.unique(garment.F)
     idx, w = transfer_weights(
         garment.V[used], body.points, body.faces, body.joint_indices, body.joint_weights
@@ -163,10 +188,7 @@ def body_parts(garment: GarmentMesh, body: Body) -> tuple[BodyPart, ...]:
     # Vertex area (a third of each adjacent face) for the area majority.
     T = garment.V[garment.F]
     area = 0.5 * np.linalg.norm(np.cross(T[:, 1] - T[:, 0], T[:, 2] - T[:, 0]), axis=1)
-    try:
-        mid_x = float(pos[body.joint("pelvis"), 0])
-    except KeyError:
-        mid_x = float(np.median(body.points[:, 0]))
+    mid_x = float(pos[skeleton.pelvis, 0]) if skeleton.pelvis >= 0 else skeleton.mid_x
     groups: dict[str, list[int]] = {}
     for p in range(len(garment.panel_names)):
         faces = np.flatnonzero(garment.panel == p)
@@ -223,6 +245,6 @@ def body_parts(garment: GarmentMesh, body: Body) -> tuple[BodyPart, ...]:
             if np.linalg.norm(axis) < 1e-9:
                 axis = np.array([0.0, 1.0, 0.0])
             joints = tuple(int(j) for j in js)
-        skin = _skin_faces(name, body, cats, short, dominant, children)
+        skin = _skin_faces(name, body, skeleton, dominant)
         parts.append(BodyPart(name, panels, axis / np.linalg.norm(axis), joints, skin))
     return tuple(parts)

@@ -6,6 +6,7 @@ from pathlib import Path
 import numpy as np
 from pxr import Usd, UsdGeom
 
+from usdgarment.body.skeleton import parse_joint_map
 from usdgarment.errors import InputError
 from usdgarment.sketch.strokes import STROKE_KINDS, STROKE_SIDES, Sketch, Stroke
 from usdgarment.usd.convert import _stage_to_cm
@@ -132,7 +133,9 @@ def read_sketches(stage_or_path: "str | Path | Usd.Stage") -> list[Sketch]:
     -------
     list[Sketch]
         ``offset`` and ``edge_length`` converted from stage units to cm; ``body`` is the
-        first target of ``garment:body`` ("" when not authored).
+        first target of ``garment:body`` ("" when not authored); ``extra["joint_map"]``
+        the optional ``garment:jointMap`` (a string: JSON naming the limbs' joints, see
+        ``usdgarment.body.skeleton``).
 
     Raises
     ------
@@ -182,6 +185,13 @@ def read_sketches(stage_or_path: "str | Path | Usd.Stage") -> list[Sketch]:
             )
         rel = prim.GetRelationship("garment:body")
         targets = rel.GetTargets() if rel else []
+        extra = {}
+        attr = prim.GetAttribute("garment:jointMap")
+        if attr and attr.HasAuthoredValue():
+            try:
+                extra["joint_map"] = parse_joint_map(str(attr.Get()))
+            except ValueError as error:
+                raise InputError(f"garment:jointMap: {error}", file=file, prim=path) from None
         sketches.append(
             Sketch(
                 prim=path,
@@ -194,6 +204,7 @@ def read_sketches(stage_or_path: "str | Path | Usd.Stage") -> list[Sketch]:
                 offset=offset,
                 edge_length=edge,
                 body=str(targets[0]) if targets else "",
+                extra=extra,
             )
         )
     return sketches
