@@ -22,8 +22,7 @@ def test_inspect_into_a_closed_pipe_is_quiet():
         stderr=subprocess.PIPE,
         env=ENV,
     )
-    reader.stdout.readline()
-    reader.stdout.close()  # what head does after its first line
+    reader.stdout.close()  # what head does once it has its lines: here before any
     err = reader.stderr.read().decode()
     assert reader.wait(timeout=120) == 141
     assert err == ""
@@ -66,3 +65,37 @@ def test_shirt_on_a_24_joint_mixamo_skeleton(tmp_path):
     report = json.loads((out / "report.json").read_text())
     assert len(report["panels"]) == 6
     assert all(p["penetrating_vertices"] == 0 for p in report["poses"])
+
+
+def test_mannequin_command(tmp_path, capsys):
+    out = tmp_path / "body.usda"
+    args = ["--height", "180", "--chest", "104", "--waist", "88", "--hips", "102"]
+    assert main(["mannequin", *args, "--sex", "male", "-o", str(out), "-q"]) == 0
+    assert capsys.readouterr().err == ""
+    assert main(["inspect", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "height: 180.0 cm" in text
+    line = next(x for x in text.splitlines() if "measurements" in x)
+    for value in ("chest 104.0 cm", "hips 102.0 cm"):
+        assert value in line
+    bad = tmp_path / "bad.usda"
+    assert (
+        main(
+            [
+                "mannequin",
+                "--height",
+                "170",
+                "--chest",
+                "300",
+                "--waist",
+                "80",
+                "--hips",
+                "100",
+                "-o",
+                str(bad),
+            ]
+        )
+        == 2
+    )
+    assert "cannot reach a chest girth of 300" in capsys.readouterr().err
+    assert not bad.exists() and not list(tmp_path.glob(".bad*"))

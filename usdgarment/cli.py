@@ -1,4 +1,4 @@
-"""The ``usdgarment`` command line: process, inspect, folds-demo.
+"""The ``usdgarment`` command line: process, inspect, mannequin, folds-demo.
 
 Exit status: 0 done; 2 bad input (one message naming the file and the prim path at
 fault); 1 an internal error; 141 (128 + SIGPIPE, silently) when the reader of stdout
@@ -49,6 +49,23 @@ def _parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("inspect", help="what a stage holds: body, joints, poses, sketches")
     p.add_argument("input", type=Path)
+
+    p = sub.add_parser(
+        "mannequin", help="a skinned mannequin made to measure (MakeHuman shape targets)"
+    )
+    p.add_argument("--height", type=float, required=True, metavar="CM", help="standing height")
+    p.add_argument(
+        "--chest", type=float, required=True, metavar="CM", help="chest girth at the armpits"
+    )
+    p.add_argument(
+        "--waist", type=float, required=True, metavar="CM", help="girth at the natural waist"
+    )
+    p.add_argument(
+        "--hips", type=float, required=True, metavar="CM", help="hip girth at the buttocks"
+    )
+    p.add_argument("--sex", choices=("female", "male"), default="female")
+    p.add_argument("-o", "--output", type=Path, required=True, help="the body .usda to write")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress on stderr")
 
     p = sub.add_parser("folds-demo", help="buckling-mesh cylinders of Fig. 6 and Fig. 9")
     p.add_argument("-o", "--output", type=Path, default=Path("folds-demo"))
@@ -148,6 +165,23 @@ def _run(args: argparse.Namespace) -> int:
         from usdgarment.usd.inspect import describe_stage
 
         print(describe_stage(args.input))
+        return 0
+    if args.command == "mannequin":
+        from usdgarment.progress import Progress
+        from usdgarment.usd.write_body import make_mannequin_stage
+
+        progress = Progress(quiet=args.quiet)
+        with progress.stage("mannequin", f"fitting to {args.height:g} cm"):
+            make_mannequin_stage(
+                args.output,
+                height=args.height,
+                chest=args.chest,
+                waist=args.waist,
+                hips=args.hips,
+                sex=args.sex,
+                progress=progress,
+            )
+        progress.say(f"wrote {args.output}")
         return 0
     if args.command == "folds-demo":
         from usdgarment.folds import folds_demo

@@ -6,17 +6,30 @@ from pathlib import Path
 import numpy as np
 from pxr import UsdGeom
 
+from usdgarment.body.measurements import measure_body
 from usdgarment.usd.read_body import read_body
 from usdgarment.usd.read_sketch import read_sketches
 from usdgarment.usd.scene import garment_settings_of
 from usdgarment.usd.stage import _stage_file, open_stage
 
 
+def _measurement_line(body) -> str:
+    try:
+        m = measure_body(body)
+    except ValueError as error:
+        return f"  measurements: none ({error})"
+    return (
+        f"  measurements (ISO 8559-1, rest pose): chest {m.chest:.1f} cm at y {m.chest_y:.1f}, "
+        f"waist {m.waist:.1f} cm at y {m.waist_y:.1f}, hips {m.hips:.1f} cm at y {m.hips_y:.1f}"
+    )
+
+
 def describe_stage(path: str | Path) -> str:
     """Describe the body and the garment sketches of a stage, as plain text.
 
     Lists the stage's units and up axis; the body (mesh and skeleton prims, points,
-    triangles, joints, height in cm, each pose by name and time code with its largest
+    triangles, joints, height in cm, the chest, waist and hip girths at the ISO 8559-1
+    landmarks (``usdgarment.body.measure_body``), each pose by name and time code with its largest
     displacement from rest); for a scene or garment written by ``process``, what made it
     (input, sketch, iterations, fabric, folds options); every sketch with its attributes
     and each stroke's kind, side, pin and point count.
@@ -40,6 +53,7 @@ def describe_stage(path: str | Path) -> str:
         f"  joints: {len(body.joint_names)}",
         f"  influences per point: {body.joint_indices.shape[1]}",
         f"  height: {body.height:.1f} cm",
+        _measurement_line(body),
         f"  poses: {len(body.times)}",
     ]
     for t, name, posed in zip(body.times, body.pose_names, body.posed_points, strict=True):

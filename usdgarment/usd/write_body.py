@@ -159,3 +159,226 @@ def write_body_stage(
     if not isinstance(path_or_stage, Usd.Stage):
         stage.GetRootLayer().Save()
     return stage
+
+
+def arm_vertices(body: Any) -> NDArray[np.bool_]:
+    """(n,) True at the vertices of ``body`` (a ``Body``) whose skin weights are mostly on
+    its arms (``usdgarment.body.skeleton_structure``): what girths leave out."""
+    from usdgarment.body.skeleton import skeleton_structure
+
+    s = skeleton_structure(body.joint_parents, body.bind_transforms[:, 3, :3])
+    dense = np.zeros((len(body.points), len(body.joint_names)))
+    rows = np.repeat(np.arange(len(body.points)), body.joint_indices.shape[1])
+    np.add.at(dense, (rows, body.joint_indices.ravel()), body.joint_weights.ravel())
+    is_arm = np.array([c.startswith("arm") for c in s.category])
+    return dense[:, is_arm].sum(axis=1) > 0.5
+
+
+def _quat_rows(q: NDArray[np.float64]) -> NDArray[np.float64]:
+    """3x3 row-vector rotation of a (w, x, y, z) quaternion, as USD composes it."""
+    m = Gf.Matrix3d(Gf.Rotation(Gf.Quatd(float(q[0]), Gf.Vec3d(*map(float, q[1:])))))
+    return np.array(m)
+
+
+def _rows_quat(m: NDArray[np.float64]) -> NDArray[np.float64]:
+    q = Gf.Matrix3d(*map(float, m.ravel())).ExtractRotation().GetQuat()
+    return np.array([q.GetReal(), *q.GetImaginary()])
+
+
+def write_mannequin(
+    path: str | Path,
+    points: NDArray[np.float64],
+    bind: NDArray[np.float64],
+    *,
+    template: str | Path | None = None,
+    info: Mapping[str, Any] | None = None,
+) -> Path:
+    """Write a reshaped copy of the bundled mannequin as a standalone UsdSkel asset.
+
+    The template (default ``rigs/makehuman.usda``) gives the topology, the skin weights,
+    the joints and the poses; ``points`` (n,3) cm and ``bind`` (J,4,4) world rest
+    transforms (row vectors, cm, the template's joint order) give the new shape. The
+    poses keep their joint rotations relative to each bone's rest frame (what MPFB pose
+    files store), so the same pose reads the same on every shape; the pelvis' pose
+    offsets (which keep the feet on the ground) keep their direction in world space and
+    scale with the height. ``info`` goes to
+    the SkelRoot's ``customData["usdgarment"]`` (e.g. the requested measurements).
+    """
+    from usdgarment._resources import resource_dir
+    from usdgarment.usd.skeleton_edit import read_skel, write_skel
+
+    data = read_skel(template or resource_dir("rigs") / "makehuman.usda")
+    stage = data.stage
+    if UsdGeom.GetStageMetersPerUnit(stage) != 0.01 or UsdGeom.GetStageUpAxis(stage) != "Y":
+        raise ValueError("the template must be in cm, Y up")
+    P = np.asarray(points, np.float64)
+    W = np.asarray(bind, np.float64)
+    mesh = UsdGeom.Mesh(stage.GetPrimAtPath(data.mesh_path))
+    old_points = np.asarray(mesh.GetPointsAttr().Get(), np.float64)
+    if P.shape != old_points.shape or W.shape != data.bind.shape:
+        raise ValueError(
+            f"points {P.shape} / bind {W.shape} do not match the template's "
+            f"{old_points.shape} / {data.bind.shape}"
+        )
+    grow = float(np.ptp(P[:, 1]) / np.ptp(old_points[:, 1]))
+    rest = W.copy()
+    for j, p in enumerate(data.parents):
+        if p >= 0:
+            rest[j] = W[j] @ np.linalg.inv(W[p])
+    for t in range(len(data.times)):
+        for j in range(len(data.names)):
+            A = _quat_rows(data.rots[t, j])
+            basis = A @ np.linalg.inv(data.rest[j, :3, :3])
+            data.rots[t, j] = _rows_quat(basis @ rest[j, :3, :3])
+            # the pose's offset in the parent's frame, carried through world space (a short
+            # bone's frame, e.g. the Root's, may turn a lot with the shape)
+            offset = data.trans[t, j] - data.rest[j, 3, :3]
+            par = data.parents[j]
+            if par >= 0:
+                offset = offset @ data.bind[par, :3, :3] @ np.linalg.inv(W[par, :3, :3])
+            data.trans[t, j] = rest[j, 3, :3] + grow * offset
+    data.bind, data.rest = W, rest
+    mesh.GetPointsAttr().Set(Vt.Vec3fArray.FromNumpy(P.astype(np.float32)))
+    mesh.GetExtentAttr().Set(UsdGeom.PointBased.ComputeExtent(mesh.GetPointsAttr().Get()))
+    root = stage.GetDefaultPrim()
+    if info:
+        root.SetCustomDataByKey("usdgarment", dict(info))
+    root.SetDocumentation(
+        "A MakeHuman mannequin made to measure by usdgarment mannequin (CC0 1.0 shape "
+        "targets and rig; see rigs/LICENSE-MakeHuman.md)"
+    )
+    out = write_skel(data, path)
+    # SkelRoot extent per pose, from the skinned points (UsdSkel's extent plugin)
+    stage = Usd.Stage.Open(str(out))
+    skel_root = UsdSkel.Root(stage.GetDefaultPrim())
+    ext = skel_root.GetExtentAttr()
+    if ext and ext.GetTimeSamples():
+        for t in ext.GetTimeSamples():
+            ext.Set(UsdGeom.Boundable.ComputeExtentFromPlugins(skel_root, Usd.TimeCode(t)), t)
+        stage.GetRootLayer().Save()
+    return out
+
+
+# the attributes a made-to-measure mannequin changes (prim path relative to the SkelRoot)
+_SHAPE_ATTRS = (
+    ("", "extent"),
+    ("Body", "points"),
+    ("Body", "extent"),
+    ("Skeleton", "bindTransforms"),
+    ("Skeleton", "restTransforms"),
+    ("Skeleton/Poses", "translations"),
+    ("Skeleton/Poses", "rotations"),
+)
+
+
+def _reference_layer(full: Path, out: Path, template: Path) -> None:
+    """``out``: a layer referencing ``template`` that overrides only what ``full`` (the
+    standalone mannequin written from it) changes."""
+    import os
+
+    src = Usd.Stage.Open(str(full))
+    tmpl = Usd.Stage.Open(str(template))
+    stage = Usd.Stage.CreateNew(str(out))
+    for key in ("metersPerUnit", "upAxis", "startTimeCode", "endTimeCode"):
+        stage.SetMetadata(key, tmpl.GetMetadata(key))
+    stage.SetTimeCodesPerSecond(tmpl.GetTimeCodesPerSecond())
+    stage.SetFramesPerSecond(tmpl.GetFramesPerSecond())
+    root_path = tmpl.GetDefaultPrim().GetPath()
+    prim = stage.DefinePrim(root_path)
+    rel = os.path.relpath(template.resolve(), out.resolve().parent).replace(os.sep, "/")
+    prim.GetReferences().AddReference(rel)
+    stage.SetDefaultPrim(prim)
+    src_root = src.GetDefaultPrim()
+    prim.SetDocumentation(src_root.GetDocumentation())
+    data = src_root.GetCustomDataByKey("usdgarment")
+    if data:
+        prim.SetCustomDataByKey("usdgarment", data)
+    for rel_prim, name in _SHAPE_ATTRS:
+        path = root_path.AppendPath(rel_prim) if rel_prim else root_path
+        a = src.GetPrimAtPath(path).GetAttribute(name)
+        b = stage.GetPrimAtPath(path).GetAttribute(name)
+        samples = a.GetTimeSamples()
+        if samples:
+            for t in samples:
+                b.Set(a.Get(t), t)
+        else:
+            b.Set(a.Get())
+    stage.GetRootLayer().Save()
+
+
+def make_mannequin_stage(
+    path: str | Path,
+    *,
+    height: float,
+    chest: float,
+    waist: float,
+    hips: float,
+    sex: str = "female",
+    reference: bool = False,
+    progress: Any = None,
+):
+    """Fit a mannequin to the measurements (``usdgarment.body.fit_mannequin``) and write
+    it to ``path`` as a UsdSkel asset with the bundled poses (``write_mannequin``).
+
+    ``reference``: write a small layer that references ``rigs/makehuman.usda`` and
+    overrides only the points, joints and poses (for assets kept beside the bundled rig);
+    else a standalone asset. Nothing is left at ``path`` on failure.
+
+    Returns the ``MadeMannequin``.
+
+    Raises
+    ------
+    InputError
+        An unknown sex, a measurement out of range or one the shape targets cannot reach
+        (naming the option at fault).
+    """
+    import os
+    import tempfile
+
+    from usdgarment._resources import resource_dir
+    from usdgarment.body.mannequin import fit_mannequin
+    from usdgarment.errors import InputError
+    from usdgarment.usd.read_body import read_body
+
+    path = Path(path)
+    template = resource_dir("rigs") / "makehuman.usda"
+    base = read_body(template)
+    try:
+        made = fit_mannequin(
+            height=height,
+            chest=chest,
+            waist=waist,
+            hips=hips,
+            sex=sex,
+            faces=base.faces,
+            arms=arm_vertices(base),
+        )
+    except ValueError as error:
+        raise InputError(f"mannequin: {error}") from None
+    if progress is not None:
+        m = made.measurements
+        progress.say(
+            f"mannequin: height {m.height:.1f} cm, chest {m.chest:.1f}, waist {m.waist:.1f}, "
+            f"hips {m.hips:.1f} cm (scale {made.scale:.3f})"
+        )
+    info = {
+        "request": {k: (float(v) if k != "sex" else str(v)) for k, v in made.request.items()},
+        "measured": made.measurements.as_dict(),
+        "targets": {k: round(float(v), 6) for k, v in made.weights.items()},
+    }
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp_name = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=path.suffix, dir=path.parent)
+    os.close(fd)
+    tmp = Path(tmp_name)
+    full = tmp.with_name(tmp.stem + ".full" + path.suffix)
+    try:
+        write_mannequin(full if reference else tmp, made.points, made.bind, info=info)
+        if reference:
+            tmp.unlink()
+            _reference_layer(full, tmp, template)
+        os.replace(tmp, path)
+    finally:
+        for leftover in (tmp, full):
+            if leftover.exists():
+                leftover.unlink()
+    return made

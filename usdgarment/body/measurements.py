@@ -1,0 +1,164 @@
+"""Body measurements at the ISO 8559-1 landmarks: height and chest, waist and hip girths.
+
+A tape measure laid horizontally around the torso spans the body's hollows, so a girth is
+the perimeter of the convex hull of the horizontal cross-section of the mesh (arms left
+out). The landmark heights, found on the rest mesh, follow ISO 8559-1:2017:
+
+- **height**: the body's extent along Y (standing, top of the head to the soles).
+- **chest girth** (5.3.4): at the armpits, arms excluded: the level of the lowest point of
+  the junction between the arms and the torso (the lowest body triangle with both arm and
+  torso vertices).
+- **waist girth** (5.3.10, natural waist): the smallest girth between the crotch and the
+  armpits, searched in the middle part of that span (35 % to 80 % of it from the crotch).
+- **hip girth** (5.3.13): at the buttocks' fullest, the level between the crotch and
+  the waist where the torso reaches farthest back (smallest z; the body faces +Z). With
+  the legs apart the largest girth would be at the crotch, around the spread thighs.
+
+The crotch is the lowest point of the torso on the body's mid-plane ``x = mid_x``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy.spatial import ConvexHull, QhullError
+
+__all__ = ["Measurements", "girth", "measure_body", "measure_points"]
+
+STEP_CM = 0.5  # spacing of the cross-sections searched for the waist and the hips
+_WAIST_SPAN = (0.35, 0.80)
+
+
+@dataclass(frozen=True)
+class Measurements:
+    """A body's measurements (cm) and the landmark heights (y, cm) they were taken at."""
+
+    height: float
+    chest: float
+    waist: float
+    hips: float
+    chest_y: float
+    waist_y: float
+    hips_y: float
+    crotch_y: float
+
+    def as_dict(self) -> dict[str, float]:
+        """The fields rounded to 0.01 cm."""
+        return {k: round(float(v), 2) for k, v in asdict(self).items()}
+
+
+def _cross_section(V: NDArray, F: NDArray, y: float) -> NDArray[np.float64]:
+    """(k,2) x, z points where the triangles ``F`` cross the plane Y = y."""
+    T = V[F]  # (m,3,3)
+    d = T[:, :, 1] - y
+    above = d > 0
+    cut = above.any(axis=1) & ~above.all(axis=1)
+    T, d = T[cut], d[cut]
+    pts = []
+    for a, b in ((0, 1), (1, 2), (2, 0)):
+        s = (d[:, a] > 0) != (d[:, b] > 0)
+        t = d[s, a] / (d[s, a] - d[s, b])
+        P = T[s, a] + t[:, None] * (T[s, b] - T[s, a])
+        pts.append(P[:, [0, 2]])
+    return np.concatenate(pts) if pts else np.zeros((0, 2))
+
+
+def _hull_perimeter(P: NDArray[np.float64]) -> float:
+    """Perimeter of the convex hull of 2D points (0 for fewer than 3 distinct points)."""
+    P = np.unique(np.round(P, 9), axis=0)
+    if len(P) < 3:
+        return 0.0
+    try:
+        return float(ConvexHull(P).area)  # in 2D, scipy's "area" is the perimeter
+    except QhullError:  # all points on a line
+        return 2.0 * float(np.ptp(P @ (P[-1] - P[0]) / np.linalg.norm(P[-1] - P[0])))
+
+
+def girth(points: ArrayLike, faces: ArrayLike, y: float) -> float:
+    """Tape-measure girth (cm) of the mesh at height ``y``: the perimeter of the convex
+    hull of its horizontal cross-section."""
+    V = np.asarray(points, np.float64)
+    return _hull_perimeter(_cross_section(V, np.asarray(faces, np.int64), float(y)))
+
+
+def measure_points(
+    points: ArrayLike, faces: ArrayLike, arms: ArrayLike, *, mid_x: float = 0.0
+) -> Measurements:
+    """Measure a rest-pose body mesh (module docstring).
+
+    Parameters
+    ----------
+    points : (n,3) float, rest points, cm, Y up, facing +Z.
+    faces : (m,3) int, triangles.
+    arms : (n,) bool, the vertices of the arms (left out of every girth).
+    mid_x : x of the body's mid-plane, cm.
+
+    Raises
+    ------
+    ValueError
+        Bad shapes, or no arm/torso junction or crotch to be found (not a standing body
+        with arms and legs).
+    """
+    V = np.asarray(points, np.float64)
+    F = np.asarray(faces, np.int64)
+    arm = np.asarray(arms, bool)
+    if V.ndim != 2 or V.shape[1] != 3 or arm.shape != (len(V),):
+        raise ValueError(f"points must be (n,3) and arms (n,), got {V.shape} and {arm.shape}")
+    torso_faces = F[~arm[F].any(axis=1)]
+    mixed = arm[F].any(axis=1) & ~arm[F].all(axis=1)
+    if not mixed.any():
+        raise ValueError("no junction between the arms and the torso")
+    chest_y = float(V[F[mixed]][:, :, 1].max(axis=1).min())
+    # crotch: the lowest point where the torso's triangles cross the mid-plane x = mid_x
+    T = V[torso_faces]
+    dx = T[:, :, 0] - mid_x
+    crossing = (dx.max(axis=1) >= 0) & (dx.min(axis=1) <= 0)
+    high = T[:, :, 1].min(axis=1) > V[:, 1].min() + 0.3 * np.ptp(V[:, 1])
+    if not (crossing & high).any():
+        raise ValueError("no crotch found on the mid-plane")
+    crotch_y = float(T[crossing & high][:, :, 1].min())
+    span = chest_y - crotch_y
+    if span <= 0:
+        raise ValueError("the armpits are below the crotch")
+    ty = V[torso_faces][:, :, 1]
+    torso_faces = torso_faces[(ty.max(axis=1) >= crotch_y) & (ty.min(axis=1) <= chest_y)]
+    ys = np.arange(crotch_y + _WAIST_SPAN[0] * span, crotch_y + _WAIST_SPAN[1] * span, STEP_CM)
+    g = np.array([girth(V, torso_faces, y) for y in ys])
+    waist_y = float(ys[int(np.argmin(g))])
+    ys2 = np.arange(crotch_y + STEP_CM, waist_y, STEP_CM)
+    back = np.array([_cross_section(V, torso_faces, y)[:, 1].min() for y in ys2])
+    hips_y = float(ys2[int(np.argmin(back))])
+    return Measurements(
+        height=float(np.ptp(V[:, 1])),
+        chest=girth(V, torso_faces, chest_y),
+        waist=float(g.min()),
+        hips=girth(V, torso_faces, hips_y),
+        chest_y=chest_y,
+        waist_y=waist_y,
+        hips_y=hips_y,
+        crotch_y=crotch_y,
+    )
+
+
+def measure_body(body) -> Measurements:
+    """Measurements of a :class:`usdgarment.body.Body` in its rest pose; its arms (the
+    vertices dominated by arm joints of :func:`usdgarment.body.skeleton_structure`) are
+    left out of the girths.
+
+    Raises
+    ------
+    ValueError as :func:`measure_points`, or when the skeleton has no arms.
+    """
+    from usdgarment.body.skeleton import skeleton_structure
+
+    s = skeleton_structure(body.joint_parents, body.bind_transforms[:, 3, :3])
+    if s.missing(["arm_l", "arm_r"]):
+        raise ValueError("the skeleton has no arms")
+    dense = np.zeros((len(body.points), len(body.joint_names)))
+    rows = np.repeat(np.arange(len(body.points)), body.joint_indices.shape[1])
+    np.add.at(dense, (rows, body.joint_indices.ravel()), body.joint_weights.ravel())
+    is_arm = np.array([c.startswith("arm") for c in s.category])
+    arm_weight = dense[:, is_arm].sum(axis=1)
+    return measure_points(body.points, body.faces, arm_weight > 0.5, mid_x=s.mid_x)
