@@ -7,7 +7,7 @@ from usdgarment._resources import resource_dir
 from usdgarment.body import measure_body
 from usdgarment.body.measurements import girth
 from usdgarment.usd.read_body import read_body
-from usdgarment.usd.write_body import arm_vertices
+from usdgarment.body.measurements import arm_vertices
 
 
 def _cylinder(r=10.0, h=50.0, n=64, rings=11):

@@ -44,6 +44,13 @@ def _parser() -> argparse.ArgumentParser:
         help="the limbs' joints, overriding the skeleton's structure: {\"head\": J, "
         '"upperarm_l": J, "upperarm_r": J, "thigh_l": J, "thigh_r": J} (any subset)',
     )
+    p.add_argument(
+        "--body",
+        type=Path,
+        default=None,
+        metavar="OTHER.usda",
+        help="dress this body instead: the sketch is graded from the input's body to it",
+    )
     p.add_argument("-q", "--quiet", action="store_true", help="no progress on stderr")
     _folds_arguments(p)
 
@@ -159,6 +166,7 @@ def _run(args: argparse.Namespace) -> int:
             quiet=args.quiet,
             folds=_folds_options(args),
             joint_map=_joint_map(args.joint_map),
+            body=args.body,
         )
         return 0
     if args.command == "inspect":

@@ -7,6 +7,7 @@ write. Everything is written into a temporary folder beside OUTDIR and moved int
 the end, so bad input (exit 2) or an internal error never leaves a partial OUTDIR.
 """
 
+import dataclasses
 import json
 import logging
 import os
@@ -21,7 +22,7 @@ from numpy.typing import NDArray
 
 from usdgarment._files import make_shareable
 from usdgarment._resources import resource_dir
-from usdgarment.body import Body, DistanceField, cached_distance_field
+from usdgarment.body import Body, DistanceField, body_frame, cached_distance_field, grade_points
 from usdgarment.develop import approximate_with_history
 from usdgarment.dress import body_parts
 from usdgarment.errors import InputError
@@ -105,6 +106,49 @@ def _choose_sketch(sketches, wanted: str | None, file: str) -> Sketch:
     )
 
 
+def grade_sketch(sketch: Sketch, drawn_on: Body, other: Body) -> Sketch:
+    """The sketch with every stroke carried from the body it was drawn on to ``other``
+    (``usdgarment.body.grade_points``: heights through the landmark heights, across
+    relative to the silhouette's edges), each resampled every 2 cm first so that a
+    straight stroke between far points follows the body in between.
+
+    Raises
+    ------
+    InputError
+        Either body cannot be measured (naming its file and skeleton).
+    """
+    frames = []
+    for b in (drawn_on, other):
+        try:
+            frames.append(body_frame(b))
+        except ValueError as error:
+            raise InputError(
+                f"cannot grade onto or from this body: {error}", file=b.file, prim=b.skeleton_prim
+            ) from None
+    strokes = tuple(
+        dataclasses.replace(
+            st, points=grade_points(densify(st.points, GRADE_SPACING_CM), frames[0], frames[1])
+        )
+        for st in sketch.strokes
+    )
+    return dataclasses.replace(sketch, strokes=strokes)
+
+
+GRADE_SPACING_CM = 2.0  # strokes are resampled this finely before grading
+
+
+def densify(P: NDArray[np.float64], spacing: float) -> NDArray[np.float64]:
+    """The polyline P (k,2) with points inserted so that no segment is longer than
+    ``spacing`` (the original points kept), so that a graded stroke follows the body
+    between its drawn points."""
+    out = [P[:1]]
+    for a, b in zip(P[:-1], P[1:], strict=True):
+        n = max(1, int(np.ceil(np.linalg.norm(b - a) / spacing)))
+        t = np.arange(1, n + 1)[:, None] / n
+        out.append(a + t * (b - a))
+    return np.concatenate(out)
+
+
 def cache_dir() -> Path | None:
     """Folder of the distance-field cache: ``$USDGARMENT_CACHE`` (``off`` for none), else
     ``$XDG_CACHE_HOME/usdgarment`` or ``~/.cache/usdgarment``."""
@@ -124,19 +168,30 @@ def run(
     progress: Progress | None = None,
     voxel: float = 1.0,
     joint_map: Mapping[str, str] | None = None,
+    body: Path | None = None,
 ) -> Result:
     """Compute the developable garment and its patterns for one sketch (nothing written).
 
     ``joint_map``: the limbs' joints (``usdgarment.body.JOINT_MAP_KEYS``), overriding the
-    sketch's ``garment:jointMap`` and the structure found from the skeleton."""
+    sketch's ``garment:jointMap`` and the structure found from the skeleton. ``body``:
+    another body stage to dress instead of the input's: the strokes are graded from the
+    body they were drawn on to it (``grade_sketch``)."""
     from usdgarment.usd import read_scene
 
     progress = progress or Progress(quiet=True)
     input_path = Path(input_path) if input_path is not None else default_input()
     with progress.stage("read", str(input_path)):
         scene = read_scene(input_path)
-    body = scene.body
     sk = _choose_sketch(scene.sketches, sketch, scene.file)
+    if body is None:
+        body = scene.body
+    else:
+        from usdgarment.usd.read_body import read_body
+
+        with progress.stage("grade", str(body)):
+            other = read_body(body)
+            sk = grade_sketch(sk, scene.body, other)
+        body = other
     n_iter = sk.iterations if iterations is None else iterations
     if n_iter < 0:
         raise InputError(f"--iterations must be >= 0, got {n_iter}", file=scene.file, prim=sk.prim)
@@ -212,11 +267,12 @@ def process(
     quiet: bool = False,
     folds: Mapping[str, object] | None = None,
     joint_map: Mapping[str, str] | None = None,
+    body: Path | None = None,
 ) -> dict:
     """Run the whole job and write OUTDIR (see DESIGN.md); return the report.
 
     ``folds``: options of the posed folds (``usdgarment.output.FOLDS_OPTIONS``), checked
-    before any work. ``joint_map``: as for ``run``.
+    before any work. ``joint_map``, ``body``: as for ``run``.
     """
     from usdgarment.output import check_folds, write_outputs
 
@@ -233,6 +289,7 @@ def process(
         fabric=fabric,
         progress=progress,
         joint_map=joint_map,
+        body=body,
     )
     outdir.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{outdir.name}.tmp.", dir=outdir.parent))

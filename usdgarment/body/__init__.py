@@ -3,6 +3,7 @@
 from usdgarment.body.body import Body
 from usdgarment.body.distance_field import DistanceField, SurfacePoints
 from usdgarment.body.field_cache import cached_distance_field
+from usdgarment.body.grading import GradingFrame, body_frame, grade_points
 from usdgarment.body.mannequin import MadeMannequin, fit_mannequin
 from usdgarment.body.measurements import Measurements, measure_body, measure_points
 from usdgarment.body.signed_distance import signed_distance
@@ -18,11 +19,14 @@ __all__ = [
     "Body",
     "CapsuleBody",
     "DistanceField",
+    "GradingFrame",
     "Skeleton",
     "SurfacePoints",
+    "body_frame",
     "cached_distance_field",
     "capsule_body",
     "fit_mannequin",
+    "grade_points",
     "linear_blend_skin",
     "measure_body",
     "measure_points",

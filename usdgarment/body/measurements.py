@@ -9,7 +9,8 @@ out). The landmark heights, found on the rest mesh, follow ISO 8559-1:2017:
   the junction between the arms and the torso (the lowest body triangle with both arm and
   torso vertices).
 - **waist girth** (5.3.10, natural waist): the smallest girth between the crotch and the
-  armpits, searched in the middle part of that span (35 % to 80 % of it from the crotch).
+  armpits, searched in the middle part of that span (35 % to 80 % of it from the crotch;
+  sampled every 0.5 cm, then refined by golden-section search).
 - **hip girth** (5.3.13): at the buttocks' fullest, the level between the crotch and
   the waist where the torso reaches farthest back (smallest z; the body faces +Z). With
   the legs apart the largest girth would be at the crotch, around the spread thighs.
@@ -25,7 +26,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.spatial import ConvexHull, QhullError
 
-__all__ = ["Measurements", "girth", "measure_body", "measure_points"]
+__all__ = ["Measurements", "arm_vertices", "girth", "measure_body", "measure_points"]
 
 STEP_CM = 0.5  # spacing of the cross-sections searched for the waist and the hips
 _WAIST_SPAN = (0.35, 0.80)
@@ -49,20 +50,27 @@ class Measurements:
         return {k: round(float(v), 2) for k, v in asdict(self).items()}
 
 
-def _cross_section(V: NDArray, F: NDArray, y: float) -> NDArray[np.float64]:
-    """(k,2) x, z points where the triangles ``F`` cross the plane Y = y."""
-    T = V[F]  # (m,3,3)
+def cross_section_segments(V: ArrayLike, F: ArrayLike, y: float) -> NDArray[np.float64]:
+    """(s,2,2) the segments (x, z endpoints) where the triangles ``F`` of the mesh ``V``
+    cross the plane Y = y (a vertex on the plane counts as below it)."""
+    V = np.asarray(V, np.float64)
+    T = V[np.asarray(F, np.int64)]  # (m,3,3)
     d = T[:, :, 1] - y
     above = d > 0
     cut = above.any(axis=1) & ~above.all(axis=1)
-    T, d = T[cut], d[cut]
-    pts = []
-    for a, b in ((0, 1), (1, 2), (2, 0)):
-        s = (d[:, a] > 0) != (d[:, b] > 0)
-        t = d[s, a] / (d[s, a] - d[s, b])
-        P = T[s, a] + t[:, None] * (T[s, b] - T[s, a])
-        pts.append(P[:, [0, 2]])
-    return np.concatenate(pts) if pts else np.zeros((0, 2))
+    T, d, above = T[cut], d[cut], above[cut]
+    a_idx, b_idx = np.array([0, 1, 2]), np.array([1, 2, 0])
+    crosses = above[:, a_idx] != above[:, b_idx]  # (k,3), two per triangle
+    da, db = d[:, a_idx], d[:, b_idx]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        t = np.where(crosses, da / (da - db), 0.0)
+    P = T[:, a_idx] + t[:, :, None] * (T[:, b_idx] - T[:, a_idx])  # (k,3,3)
+    return P[crosses][:, [0, 2]].reshape(-1, 2, 2)
+
+
+def _cross_section(V: NDArray, F: NDArray, y: float) -> NDArray[np.float64]:
+    """(k,2) x, z points where the triangles ``F`` cross the plane Y = y."""
+    return cross_section_segments(V, F, y).reshape(-1, 2)
 
 
 def _hull_perimeter(P: NDArray[np.float64]) -> float:
@@ -81,6 +89,28 @@ def girth(points: ArrayLike, faces: ArrayLike, y: float) -> float:
     hull of its horizontal cross-section."""
     V = np.asarray(points, np.float64)
     return _hull_perimeter(_cross_section(V, np.asarray(faces, np.int64), float(y)))
+
+
+def _refine(ys: NDArray, values: NDArray, f, rounds: int = 12) -> float:
+    """The y of the smallest of ``values`` (sampled at ``ys``), refined by golden-section
+    search of ``f`` within one step on either side, so that the landmark moves
+    continuously with the body rather than by steps of the sampling."""
+    i = int(np.argmin(values))
+    lo = float(ys[max(i - 1, 0)])
+    hi = float(ys[min(i + 1, len(ys) - 1)])
+    g = (np.sqrt(5.0) - 1.0) / 2.0
+    a, b = hi - g * (hi - lo), lo + g * (hi - lo)
+    fa, fb = f(a), f(b)
+    for _ in range(rounds):
+        if fa <= fb:
+            hi, b, fb = b, a, fa
+            a = hi - g * (hi - lo)
+            fa = f(a)
+        else:
+            lo, a, fa = a, b, fb
+            b = lo + g * (hi - lo)
+            fb = f(b)
+    return float(0.5 * (lo + hi))
 
 
 def measure_points(
@@ -126,14 +156,14 @@ def measure_points(
     torso_faces = torso_faces[(ty.max(axis=1) >= crotch_y) & (ty.min(axis=1) <= chest_y)]
     ys = np.arange(crotch_y + _WAIST_SPAN[0] * span, crotch_y + _WAIST_SPAN[1] * span, STEP_CM)
     g = np.array([girth(V, torso_faces, y) for y in ys])
-    waist_y = float(ys[int(np.argmin(g))])
+    waist_y = _refine(ys, g, lambda y: girth(V, torso_faces, y))
     ys2 = np.arange(crotch_y + STEP_CM, waist_y, STEP_CM)
     back = np.array([_cross_section(V, torso_faces, y)[:, 1].min() for y in ys2])
-    hips_y = float(ys2[int(np.argmin(back))])
+    hips_y = _refine(ys2, back, lambda y: _cross_section(V, torso_faces, y)[:, 1].min())
     return Measurements(
         height=float(np.ptp(V[:, 1])),
         chest=girth(V, torso_faces, chest_y),
-        waist=float(g.min()),
+        waist=girth(V, torso_faces, waist_y),
         hips=girth(V, torso_faces, hips_y),
         chest_y=chest_y,
         waist_y=waist_y,
@@ -142,10 +172,22 @@ def measure_points(
     )
 
 
+def arm_vertices(body) -> NDArray[np.bool_]:
+    """(n,) True at the vertices of ``body`` (a :class:`usdgarment.body.Body`) whose skin
+    weights are mostly (> 0.5) on its arms (:func:`usdgarment.body.skeleton_structure`)."""
+    from usdgarment.body.skeleton import skeleton_structure
+
+    s = skeleton_structure(body.joint_parents, body.bind_transforms[:, 3, :3])
+    dense = np.zeros((len(body.points), len(body.joint_names)))
+    rows = np.repeat(np.arange(len(body.points)), body.joint_indices.shape[1])
+    np.add.at(dense, (rows, body.joint_indices.ravel()), body.joint_weights.ravel())
+    is_arm = np.array([c.startswith("arm") for c in s.category])
+    return dense[:, is_arm].sum(axis=1) > 0.5
+
+
 def measure_body(body) -> Measurements:
-    """Measurements of a :class:`usdgarment.body.Body` in its rest pose; its arms (the
-    vertices dominated by arm joints of :func:`usdgarment.body.skeleton_structure`) are
-    left out of the girths.
+    """Measurements of a :class:`usdgarment.body.Body` in its rest pose; its arms
+    (:func:`arm_vertices`) are left out of the girths.
 
     Raises
     ------
@@ -156,9 +198,4 @@ def measure_body(body) -> Measurements:
     s = skeleton_structure(body.joint_parents, body.bind_transforms[:, 3, :3])
     if s.missing(["arm_l", "arm_r"]):
         raise ValueError("the skeleton has no arms")
-    dense = np.zeros((len(body.points), len(body.joint_names)))
-    rows = np.repeat(np.arange(len(body.points)), body.joint_indices.shape[1])
-    np.add.at(dense, (rows, body.joint_indices.ravel()), body.joint_weights.ravel())
-    is_arm = np.array([c.startswith("arm") for c in s.category])
-    arm_weight = dense[:, is_arm].sum(axis=1)
-    return measure_points(body.points, body.faces, arm_weight > 0.5, mid_x=s.mid_x)
+    return measure_points(body.points, body.faces, arm_vertices(body), mid_x=s.mid_x)

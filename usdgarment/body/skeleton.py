@@ -17,7 +17,8 @@ joints, with or without fingers and toes, with twist or roll joints:
    height long. The *shoulder* (where the upper arm begins) is the first joint of the
    arm's chain at least 6.5 % of the height from the mid-plane (the joints before it are
    the clavicle, part of the torso); the *elbow* the first chain joint at least 13 % of the
-   height beyond the shoulder (a twist joint at mid-humerus is skipped).
+   height beyond the shoulder (a twist joint at mid-humerus is skipped), the *wrist* the
+   first one at least 10.5 % of the height beyond the elbow.
 4. Left is +X (the body faces +Z; ``_l`` in part names), right is -X.
 
 An explicit joint map overrides the search: ``{"head": J, "upperarm_l": J, "upperarm_r": J,
@@ -45,6 +46,7 @@ _LEG_LENGTH = 0.25
 _ARM_LENGTH = 0.20
 _SHOULDER = 0.065  # upper arm starts this far (of the height) from the mid-plane
 _ELBOW = 0.13  # the elbow is at least this far (of the height) from the shoulder
+_WRIST = 0.105  # the wrist is at least this far (of the height) from the elbow
 
 
 @dataclass(frozen=True, eq=False)
@@ -58,8 +60,9 @@ class Skeleton:
     limbs : ``arm_l``, ``arm_r``, ``leg_l``, ``leg_r`` -> the joints of that limb (its
         branch below the spine, parents first; for an arm from the shoulder on, the
         clavicle excluded); a missing limb is absent.
-    shoulder, elbow : ``arm_l`` / ``arm_r`` -> joint index of the upper arm's start and
-        of the elbow (the end of the upper-arm bone).
+    shoulder, elbow, wrist : ``arm_l`` / ``arm_r`` -> joint index of the upper arm's
+        start, of the elbow (the end of the upper-arm bone) and of the wrist (the end of
+        the forearm).
     category : (J,) per joint ``torso``, ``arm_l``, ``arm_r``, ``leg_l`` or ``leg_r``.
     mid_x : x of the body's mid-plane, cm.
     """
@@ -69,6 +72,7 @@ class Skeleton:
     limbs: Mapping[str, tuple[int, ...]]
     shoulder: Mapping[str, int]
     elbow: Mapping[str, int]
+    wrist: Mapping[str, int]
     category: tuple[str, ...]
     mid_x: float
 
@@ -236,6 +240,7 @@ def skeleton_structure(
         taken[list(limbs.get(leg, ()))] = True
     shoulder: dict[str, int] = {}
     elbow: dict[str, int] = {}
+    wrist: dict[str, int] = {}
     for side, sign in (("l", 1), ("r", -1)):
         name = f"arm_{side}"
         if f"upperarm_{side}" in mapped:
@@ -267,6 +272,11 @@ def skeleton_structure(
         dist = np.linalg.norm(pos[chain] - pos[start], axis=1)
         after = np.flatnonzero(dist >= _ELBOW * height)
         elbow[name] = int(chain[int(after[0])]) if len(after) else int(chain[-1])
+        rest = chain[chain.index(elbow[name]) :]
+        beyond_elbow = np.flatnonzero(
+            np.linalg.norm(pos[rest] - pos[elbow[name]], axis=1) >= _WRIST * height
+        )
+        wrist[name] = int(rest[int(beyond_elbow[0])]) if len(beyond_elbow) else int(rest[-1])
         shoulder[name] = int(start)
         limbs[name] = tuple(_subtree(kids, start))
     category = ["torso"] * J
@@ -279,6 +289,7 @@ def skeleton_structure(
         limbs={k: limbs[k] for k in LIMBS if k in limbs},
         shoulder=shoulder,
         elbow=elbow,
+        wrist=wrist,
         category=tuple(category),
         mid_x=mid_x,
     )

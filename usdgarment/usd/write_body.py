@@ -161,19 +161,6 @@ def write_body_stage(
     return stage
 
 
-def arm_vertices(body: Any) -> NDArray[np.bool_]:
-    """(n,) True at the vertices of ``body`` (a ``Body``) whose skin weights are mostly on
-    its arms (``usdgarment.body.skeleton_structure``): what girths leave out."""
-    from usdgarment.body.skeleton import skeleton_structure
-
-    s = skeleton_structure(body.joint_parents, body.bind_transforms[:, 3, :3])
-    dense = np.zeros((len(body.points), len(body.joint_names)))
-    rows = np.repeat(np.arange(len(body.points)), body.joint_indices.shape[1])
-    np.add.at(dense, (rows, body.joint_indices.ravel()), body.joint_weights.ravel())
-    is_arm = np.array([c.startswith("arm") for c in s.category])
-    return dense[:, is_arm].sum(axis=1) > 0.5
-
-
 def _quat_rows(q: NDArray[np.float64]) -> NDArray[np.float64]:
     """3x3 row-vector rotation of a (w, x, y, z) quaternion, as USD composes it."""
     m = Gf.Matrix3d(Gf.Rotation(Gf.Quatd(float(q[0]), Gf.Vec3d(*map(float, q[1:])))))
@@ -337,6 +324,7 @@ def make_mannequin_stage(
 
     from usdgarment._resources import resource_dir
     from usdgarment.body.mannequin import fit_mannequin
+    from usdgarment.body.measurements import arm_vertices
     from usdgarment.errors import InputError
     from usdgarment.usd.read_body import read_body
 
