@@ -6,8 +6,8 @@ import pytest
 from usdgarment._resources import resource_dir
 from usdgarment.body import measure_body
 from usdgarment.body.mannequin import bone_frames, fit_mannequin, load_shape_space
-from usdgarment.usd.read_body import read_body
 from usdgarment.body.measurements import arm_vertices
+from usdgarment.usd.read_body import read_body
 from usdgarment.usd.write_body import make_mannequin_stage
 
 RIGS = resource_dir("rigs")

@@ -5,9 +5,8 @@ import pytest
 
 from usdgarment._resources import resource_dir
 from usdgarment.body import measure_body
-from usdgarment.body.measurements import girth
+from usdgarment.body.measurements import arm_vertices, girth
 from usdgarment.usd.read_body import read_body
-from usdgarment.body.measurements import arm_vertices
 
 
 def _cylinder(r=10.0, h=50.0, n=64, rings=11):

@@ -179,3 +179,26 @@ def test_bad_skeleton_arrays():
         skeleton_structure([1, -1], np.zeros((2, 3)))
     with pytest.raises(ValueError, match="positions"):
         skeleton_structure([-1, 0], np.zeros((3, 3)))
+
+
+def test_joint_map_attribute_on_the_sketch(tmp_path):
+    from pxr import Sdf, Usd
+
+    from usdgarment.errors import InputError
+    from usdgarment.usd import read_sketches
+
+    stage = Usd.Stage.Open(str(RIG.parent.parent / "examples" / "pantleg" / "pantleg.usda"))
+    layer = stage.Flatten()
+    path = tmp_path / "mapped.usda"
+    layer.Export(str(path))
+    stage = Usd.Stage.Open(str(path))
+    (sketch_prim,) = [p for p in stage.Traverse() if p.GetTypeName() == "GarmentSketch"]
+    attr = sketch_prim.CreateAttribute("garment:jointMap", Sdf.ValueTypeNames.String)
+    attr.Set('{"thigh_l": "thigh_l"}')
+    stage.Save()
+    (sketch,) = read_sketches(path)
+    assert sketch.extra["joint_map"] == {"thigh_l": "thigh_l"}
+    attr.Set('{"knee": "calf_l"}')
+    stage.Save()
+    with pytest.raises(InputError, match="garment:jointMap: unknown joint map keys"):
+        read_sketches(path)

@@ -93,3 +93,21 @@ def test_process_onto_a_body_that_cannot_be_measured_is_exit_2(tmp_path, capsys)
     assert main(["process", str(SKIRT), "--body", str(noarms), "-o", str(tmp_path / "o")]) == 2
     err = capsys.readouterr().err
     assert str(noarms) in err and "no arms" in err and not (tmp_path / "o").exists()
+
+
+@pytest.mark.slow
+def test_bake_of_a_graded_scene_bakes_the_other_body(tmp_path):
+    """scene.usda of process --body records the body; bake of that scene uses it."""
+    from pxr import Usd
+
+    from usdgarment.bake import bake
+    from usdgarment.pipeline import process
+
+    body = RIGS / "sizes" / "women_xl.usdc"
+    out = tmp_path / "out"
+    process(SKIRT, out, quiet=True, body=body)
+    (frame,) = bake(out / "scene.usda", tmp_path / "frames", (2.0, 2.0), quiet=True)
+    path = "/Garment/Folds"
+    baked = Usd.Stage.Open(str(frame)).GetPrimAtPath(path).GetAttribute("points").Get(2)
+    whole = Usd.Stage.Open(str(out / "folds.usda")).GetPrimAtPath(path).GetAttribute("points")
+    np.testing.assert_array_equal(np.asarray(baked), np.asarray(whole.Get(2)))

@@ -59,14 +59,21 @@ def bake(
     from usdgarment.usd.write_garment import write_folds
 
     folds = dict(folds or {})
+    body = None
     if input_path is not None:
+        body = _graded_body(Path(input_path))
         input_path, iterations, sketch, fabric, folds = _from_scene(
             Path(input_path), iterations, sketch, fabric, folds
         )
     check_folds(folds)
     progress = Progress(quiet=quiet)
     result = run(
-        input_path, iterations=iterations, sketch=sketch, fabric=fabric, progress=progress
+        input_path,
+        iterations=iterations,
+        sketch=sketch,
+        fabric=fabric,
+        progress=progress,
+        body=body,
     )
     times = result.body.times
     chosen = np.flatnonzero((times >= frames[0]) & (times <= frames[1]))
@@ -97,6 +104,17 @@ def bake(
             written.append(path)
     progress.say(f"baked {len(written)} frames into {outdir}")
     return written
+
+
+def _graded_body(path: Path) -> Path | None:
+    """The other body a ``process --body`` scene was graded onto (None for any other)."""
+    from usdgarment.usd import read_garment_settings
+
+    settings = read_garment_settings(path) if path.is_file() else None
+    body = (settings or {}).get("body")
+    if body and not Path(body).is_file():
+        raise InputError(f"its body stage {body} is gone", file=str(path))
+    return Path(body) if body else None
 
 
 def _from_scene(path, iterations, sketch, fabric, folds):

@@ -211,16 +211,19 @@ def folds_settings(options: Mapping[str, object]) -> dict:
 
 def settings_of(result: Result, fabric: str | None, folds: Mapping[str, object]) -> dict:
     """What made the folds (input stage, sketch prim, developability iterations, fabric,
-    the folds options in effect): garment.usda's custom data (from which ``bake`` of a
-    written scene takes them), and each baked frame's, where ``assemble`` checks that all
-    frames agree."""
-    return {
+    the folds options in effect, the other body of ``process --body``): garment.usda's
+    custom data (from which ``bake`` of a written scene takes them), and each baked
+    frame's, where ``assemble`` checks that all frames agree."""
+    settings = {
         "input": str(Path(result.input).resolve()),
         "sketch": result.sketch.prim,
         "iterations": len(result.history) - 1,
         "fabric": fabric or result.sketch.fabric,
         "folds": folds_settings(folds),
     }
+    if result.graded_onto:  # process --body: the body the sketch was graded onto
+        settings["body"] = str(Path(result.graded_onto).resolve())
+    return settings
 
 
 def _pattern_files(patterns: list[Pattern], outdir: Path) -> None:

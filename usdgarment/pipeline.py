@@ -69,6 +69,7 @@ class Result:
     body_parts: list[str]
     parts: tuple = ()
     timings: dict[str, float] = field(default_factory=dict)
+    graded_onto: str = ""  # the ``body`` stage the sketch was graded onto ("" for none)
 
 
 def _flatten(garment: GarmentMesh, grains: list[NDArray]) -> list[PanelResult]:
@@ -183,6 +184,7 @@ def run(
     with progress.stage("read", str(input_path)):
         scene = read_scene(input_path)
     sk = _choose_sketch(scene.sketches, sketch, scene.file)
+    graded_onto = body
     if body is None:
         body = scene.body
     else:
@@ -244,6 +246,7 @@ def run(
         part_names,
         parts,
         dict(progress.timings),
+        "" if graded_onto is None else str(graded_onto),
     )
 
 
