@@ -107,7 +107,8 @@ def test_bake_of_a_graded_scene_bakes_the_other_body(tmp_path):
     out = tmp_path / "out"
     process(SKIRT, out, quiet=True, body=body)
     (frame,) = bake(out / "scene.usda", tmp_path / "frames", (2.0, 2.0), quiet=True)
-    path = "/Garment/Folds"
-    baked = Usd.Stage.Open(str(frame)).GetPrimAtPath(path).GetAttribute("points").Get(2)
-    whole = Usd.Stage.Open(str(out / "folds.usda")).GetPrimAtPath(path).GetAttribute("points")
-    np.testing.assert_array_equal(np.asarray(baked), np.asarray(whole.Get(2)))
+    frame_stage = Usd.Stage.Open(str(frame))
+    whole_stage = Usd.Stage.Open(str(out / "folds.usda"))
+    baked = frame_stage.GetPrimAtPath("/Garment/Folds").GetAttribute("points").Get(2)
+    whole = whole_stage.GetPrimAtPath("/Garment/Folds").GetAttribute("points").Get(2)
+    np.testing.assert_array_equal(np.asarray(baked), np.asarray(whole))
