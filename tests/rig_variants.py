@@ -87,7 +87,7 @@ def build(kind: str, path: Path) -> Path:
     upper arm: 24 joints), ``mixamo65`` (twist joints on arms and legs, end
     joints on fingers, head and toes), ``anon`` (every joint ``j000``...), ``big`` (100+:
     four twist joints per limb bone, one per spine bone, end joints), ``noarms`` (no
-    clavicles or arms), ``nolegs`` (no legs).
+    clavicles or arms), ``nolegs`` (no legs), ``notoes`` (Mixamo names, no toe joints).
     """
     data = read_skel(RIG)
     pts = _points()
@@ -130,6 +130,9 @@ def build(kind: str, path: Path) -> Path:
         )
         ends = ["head", "ball_l", "ball_r"] + [f"{f}_03_{s}" for f in _FINGER for s in "lr"]
         insert_joints(data, ends=ends)
+    elif kind == "notoes":
+        drop_joints(data, lambda n: n.startswith("ball_"))
+        rename_joints(data, _mixamo_extra)
     elif kind == "noarms":
         drop_joints(data, lambda n: n.startswith("clavicle"))
     elif kind == "nolegs":

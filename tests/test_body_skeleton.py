@@ -9,7 +9,7 @@ from usdgarment.body import JOINT_MAP_KEYS, skeleton_structure
 from usdgarment.body.skeleton import parse_joint_map
 from usdgarment.usd.read_body import read_body
 
-KINDS = ("mixamo53", "mixamo24", "mixamo65", "anon", "big", "noarms", "nolegs")
+KINDS = ("mixamo53", "mixamo24", "mixamo65", "anon", "big", "noarms", "nolegs", "notoes")
 
 
 @pytest.fixture(scope="module")
@@ -78,15 +78,16 @@ def test_renaming_changes_nothing_but_names(bodies, kind):
     assert a.category == b.category
 
 
-@pytest.mark.parametrize("kind", ["mixamo24", "mixamo65", "big"])
-def test_fingers_twist_and_end_joints(bodies, kind):
-    """Dropped fingers, twist joints and end joints: the same joints play the same roles."""
+@pytest.mark.parametrize("kind", ["mixamo24", "mixamo65", "big", "notoes"])
+def test_fingers_toes_twist_and_end_joints(bodies, kind):
+    """Dropped fingers or toes, twist joints and end joints: the same joints play the same
+    roles."""
     body = bodies[kind]
     names = _short(body)
-    assert {"mixamo24": 24, "mixamo65": 65, "big": 102}[kind] == len(names)
+    assert {"mixamo24": 24, "mixamo65": 65, "big": 102, "notoes": 51}[kind] == len(names)
     got = _named(body, _structure(body))
     base = _named(bodies["base"], _structure(bodies["base"]))
-    rename = {"mixamo24": mixamo_name, "mixamo65": mixamo_name, "big": lambda n: n}[kind]
+    rename = {"big": lambda n: n}.get(kind, mixamo_name)
     for side in "lr":
         assert got[f"shoulder_arm_{side}"] == rename(base[f"shoulder_arm_{side}"])
         assert got[f"elbow_arm_{side}"] == rename(base[f"elbow_arm_{side}"])
