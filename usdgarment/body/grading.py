@@ -52,6 +52,7 @@ class GradingFrame:
         top of the shoulders, head joint, top of the head).
     arm_axes : (2,3,2) per arm (left, right) the front-view polyline shoulder, elbow,
         wrist (x, y cm).
+    arm_weight : (n,) float, the skin weight of each vertex on the arms (0..1).
     """
 
     points: NDArray[np.float64]
@@ -59,11 +60,28 @@ class GradingFrame:
     side: NDArray[np.int64]
     levels: NDArray[np.float64]
     arm_axes: NDArray[np.float64]
+    arm_weight: NDArray[np.float64]
 
     def __post_init__(self):
         object.__setattr__(self, "_tree", cKDTree(self.points[:, :2]))
+        arm_pts = np.flatnonzero(self.side > 0)
+        object.__setattr__(self, "_arm_ids", arm_pts)
+        object.__setattr__(self, "_arm_tree", cKDTree(self.points[arm_pts, :2]))
         arm_face = (self.side > 0)[self.faces].any(axis=1)
         object.__setattr__(self, "_part_faces", (self.faces[~arm_face], self.faces[arm_face]))
+
+    def arm_share(self, P2: NDArray[np.float64]) -> tuple[NDArray, NDArray[np.int64]]:
+        """For front-view points (k,2): (k,) how much each follows an arm, in 0..1 (the
+        arm skin weight of the 8 nearest vertices, inverse-distance weighted, ramped from
+        0 at 0.25 to 1 at 0.75), and (k,) which arm (0 left, 1 right: the nearest arm
+        vertex's)."""
+        d, i = self._tree.query(P2, k=8)
+        w = 1.0 / np.maximum(d, 1e-6)
+        share = (self.arm_weight[i] * w).sum(axis=1) / w.sum(axis=1)
+        share = np.clip((share - 0.25) / 0.5, 0.0, 1.0)
+        share = share * share * (3.0 - 2.0 * share)  # smoothstep
+        _, j = self._arm_tree.query(P2)
+        return share, self.side[self._arm_ids[j]] - 1
 
     def part_of(self, P2: NDArray[np.float64]) -> NDArray[np.int64]:
         """(k,) 0 (trunk), 1 (left arm) or 2 (right arm) for front-view points (k,2): the
@@ -150,10 +168,12 @@ def grading_frame(
     measurements: Measurements,
     head_y: float,
     arm_axes: ArrayLike,
+    arm_weight: ArrayLike | None = None,
 ) -> GradingFrame:
     """The grading frame of a body from its rest mesh, the part of each vertex (0 trunk,
     1 left arm, 2 right arm), its measurements (:func:`usdgarment.body.measure_points`),
-    the height of its head joint and its arms' (2,3,2) front-view axes."""
+    the height of its head joint, its arms' (2,3,2) front-view axes and the arm skin
+    weight of each vertex (default: 1 on the arms' vertices, 0 elsewhere)."""
     V = np.asarray(points, np.float64)
     F = np.asarray(faces, np.int64)
     side = np.asarray(side, np.int64)
@@ -175,7 +195,8 @@ def grading_frame(
     )
     if np.any(np.diff(levels) <= 0):
         raise ValueError(f"landmark heights are not increasing: {np.round(levels, 2)}")
-    return GradingFrame(V, F, side, levels, np.asarray(arm_axes, np.float64))
+    aw = (side > 0).astype(np.float64) if arm_weight is None else np.asarray(arm_weight, float)
+    return GradingFrame(V, F, side, levels, np.asarray(arm_axes, np.float64), aw)
 
 
 def body_frame(body) -> GradingFrame:
@@ -212,7 +233,7 @@ def body_frame(body) -> GradingFrame:
     top = float(body.points[:, 1].max())
     if head_y >= top - 1.0:  # the spine ends at a head-top joint: take the one below
         head_y = float(pos[s.spine[-2], 1])
-    return grading_frame(body.points, body.faces, side, m, head_y, axes)
+    return grading_frame(body.points, body.faces, side, m, head_y, axes, left + right)
 
 
 def _map_height(y: NDArray, a: NDArray, b: NDArray) -> NDArray[np.float64]:
@@ -232,49 +253,50 @@ def _nearest_run(runs: NDArray, x: float) -> int:
     return int(np.argmin(gap))
 
 
+def _trunk_x(src: GradingFrame, dst: GradingFrame, x: float, y: float, y2: float) -> float:
+    """x of a trunk point carried across (module docstring)."""
+    a_runs = src.runs(0, y)
+    b_runs = dst.runs(0, y2)
+    if len(a_runs) == 0 or len(b_runs) == 0:
+        return x  # above the head or below the feet: nothing to follow
+    i = _nearest_run(a_runs, x)
+    if len(b_runs) == len(a_runs):
+        j = i
+    else:  # match by the run's centre, relative to the whole section's extent
+
+        def rel(r, c):
+            span = max(float(r[-1, 1] - r[0, 0]), 1e-9)
+            return (c - float(r[0, 0])) / span
+
+        c = rel(a_runs, 0.5 * float(a_runs[i].sum()))
+        j = int(np.argmin([abs(rel(b_runs, 0.5 * float(r.sum())) - c) for r in b_runs]))
+    (a0, a1), (b0, b1) = a_runs[i], b_runs[j]
+    if x < a0:
+        return b0 - (a0 - x)
+    if x > a1:
+        return b1 + (x - a1)
+    return b0 + (x - a0) / max(a1 - a0, 1e-9) * (b1 - b0)
+
+
 def grade_points(P2: ArrayLike, src: GradingFrame, dst: GradingFrame) -> NDArray[np.float64]:
-    """Carry the front-view points (k,2) cm of one stroke (a polyline) from body ``src``
-    to body ``dst`` (module docstring); (k,2) float64. A point whose two neighbours lie
-    on another part than its own is taken with them (no jag where a stroke runs along
-    the junction of an arm and the torso)."""
+    """Carry front-view points (k,2) cm from body ``src`` to body ``dst`` (module
+    docstring); (k,2) float64.
+
+    Where the arms join the torso a point follows both mappings, blended by how much the
+    skin around it follows the arm (``GradingFrame.arm_share``), so that a stroke along
+    the junction (an armhole) moves smoothly."""
     P = np.asarray(P2, np.float64)
     if P.ndim != 2 or P.shape[1] != 2 or not np.isfinite(P).all():
         raise ValueError(f"points must be a finite (k,2) array, got {P.shape}")
     y2 = _map_height(P[:, 1], src.levels, dst.levels)
-    parts = src.part_of(P)
-    if len(parts) >= 3:  # a lone point of another part inside a stroke follows its neighbours
-        padded = np.concatenate([parts[:1], parts, parts[-1:]])
-        window = np.stack([padded[:-2], padded[1:-1], padded[2:]])
-        parts = np.where(window[0] == window[2], window[0], parts)
+    share, arm = src.arm_share(P)
     out = np.empty_like(P)
-    out[:, 1] = y2
-    for k, ((x, y), part) in enumerate(zip(P, parts, strict=True)):
-        if part > 0:
-            seg, t, d, r = src.arm_coordinates(int(part) - 1, P[k])
-            out[k] = dst.arm_point(int(part) - 1, seg, t, d, r)
-            continue
-        a_runs = src.runs(0, y)
-        b_runs = dst.runs(0, y2[k])
-        if len(a_runs) == 0 or len(b_runs) == 0:
-            out[k, 0] = x  # above the head or below the feet: nothing to follow
-            continue
-        i = _nearest_run(a_runs, x)
-        if len(b_runs) == len(a_runs):
-            j = i
-        else:  # match by the run's centre, relative to the whole section's extent
-
-            def rel(r, c):
-                span = max(float(r[-1, 1] - r[0, 0]), 1e-9)
-                return (c - float(r[0, 0])) / span
-
-            c = rel(a_runs, 0.5 * float(a_runs[i].sum()))
-            j = int(np.argmin([abs(rel(b_runs, 0.5 * float(r.sum())) - c) for r in b_runs]))
-        (a0, a1), (b0, b1) = a_runs[i], b_runs[j]
-        if x < a0:
-            out[k, 0] = b0 - (a0 - x)
-        elif x > a1:
-            out[k, 0] = b1 + (x - a1)
+    for k, (x, y) in enumerate(P):
+        trunk = np.array([_trunk_x(src, dst, x, y, y2[k]), y2[k]]) if share[k] < 1 else None
+        if share[k] > 0:
+            seg, t, d, r = src.arm_coordinates(int(arm[k]), P[k])
+            limb = dst.arm_point(int(arm[k]), seg, t, d, r)
+            out[k] = limb if trunk is None else share[k] * limb + (1 - share[k]) * trunk
         else:
-            t = (x - a0) / max(a1 - a0, 1e-9)
-            out[k, 0] = b0 + t * (b1 - b0)
+            out[k] = trunk
     return out
