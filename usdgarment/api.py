@@ -181,7 +181,7 @@ def _split_options(options: Mapping[str, object]) -> tuple[dict, dict, dict]:
     folds = {k: v for k, v in options.items() if k in _FOLDS_KEYS and v is not None}
     patterns = {k: v for k, v in options.items() if k in _PATTERN_KEYS and v is not None}
     rest = {k: v for k, v in options.items() if k not in _FOLDS_KEYS + _PATTERN_KEYS}
-    known = {"iterations", "fabric", "voxel", "quiet", "folds", "patterns"}
+    known = {"iterations", "fabric", "voxel", "quiet", "folds", "patterns", "joint_map", "body"}
     unknown = sorted(set(rest) - known)
     if unknown:
         raise TypeError(f"unknown option(s) {unknown}")
@@ -200,8 +200,10 @@ def make_garment(scene: Scene | str | Path, sketch: str | None = None, **options
     options : ``iterations`` and ``fabric`` (override the sketch's), ``voxel`` (distance
         field, cm), ``quiet`` (default True: no progress on stderr), and the folds options
         ``gravity``, ``sleeve_push``, ``bend_spread``, ``exact_pass`` (see
-        :class:`usdgarment.dress.Dressing`), and the pattern files' ``pieces``, ``hem``,
-        ``paper``, ``roll`` (as the command line's ``--pieces`` ...).
+        :class:`usdgarment.dress.Dressing`), the pattern files' ``pieces``, ``hem``,
+        ``paper``, ``roll`` (as the command line's ``--pieces`` ...), ``joint_map`` (the
+        limbs' joints, as ``--joint-map``) and ``body`` (another body, a stage path or a
+        :class:`usdgarment.Body`, onto which the sketch is graded, as ``--body``).
 
     Example
     -------
@@ -227,6 +229,8 @@ def make_garment(scene: Scene | str | Path, sketch: str | None = None, **options
         voxel=float(rest.get("voxel", 1.0)),
         progress=Progress(quiet=bool(rest.get("quiet", True))),
         input_path=path,
+        joint_map=rest.get("joint_map"),
+        body=rest.get("body"),
     )
     return Garment(result, fabric=rest.get("fabric"), folds=folds, patterns=patterns)
 
@@ -237,7 +241,8 @@ def process(input: str | Path | None, outdir: str | Path, **options) -> dict:
     ``options``: ``iterations``, ``fabric``, ``sketch``, ``quiet`` (default False) and the
     folds options (``gravity``, ``sleeve_push``, ``bend_spread``, ``exact_pass``, or a
     ``folds`` dict of them) and the pattern options (``pieces``, ``hem``, ``paper``,
-    ``roll``, or a ``patterns`` dict).
+    ``roll``, or a ``patterns`` dict), ``joint_map`` and ``body`` (as ``--joint-map``,
+    ``--body``).
     """
     from usdgarment.pipeline import process as run_process
 
@@ -252,4 +257,6 @@ def process(input: str | Path | None, outdir: str | Path, **options) -> dict:
         quiet=bool(rest.get("quiet", False)),
         folds=folds,
         patterns=patterns,
+        joint_map=rest.get("joint_map"),
+        body=Path(rest["body"]) if rest.get("body") is not None else None,
     )

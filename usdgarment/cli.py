@@ -1,13 +1,15 @@
-"""The ``usdgarment`` command line: process, inspect, folds-demo, bake, assemble, opencue,
-template, export-svg, import-svg, edit, fabrics.
+"""The ``usdgarment`` command line: process, inspect, mannequin, folds-demo, bake, assemble,
+opencue, template, export-svg, import-svg, edit, fabrics.
 
 Exit status: 0 done; 2 bad input (one message naming the file and the prim path at
-fault); 1 an internal error.
+fault); 1 an internal error; 141 (128 + SIGPIPE, silently) when the reader of stdout
+closes the pipe early.
 """
 
 import argparse
 import logging
 import os
+import signal
 import sys
 from pathlib import Path
 
@@ -35,6 +37,21 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--iterations", type=int, default=None, help="developability iterations")
     p.add_argument("--fabric", default=None, help="fabric name (see usdgarment fabrics)")
     p.add_argument("--sketch", default=None, help="name or path of the GarmentSketch to use")
+    p.add_argument(
+        "--joint-map",
+        type=Path,
+        default=None,
+        metavar="FILE.json",
+        help="the limbs' joints, overriding the skeleton's structure: {\"head\": J, "
+        '"upperarm_l": J, "upperarm_r": J, "thigh_l": J, "thigh_r": J} (any subset)',
+    )
+    p.add_argument(
+        "--body",
+        type=Path,
+        default=None,
+        metavar="OTHER.usda",
+        help="dress this body instead: the sketch is graded from the input's body to it",
+    )
     p.add_argument("-q", "--quiet", action="store_true", help="no progress on stderr")
     _folds_arguments(p)
     g = p.add_argument_group("pattern files")
@@ -59,6 +76,23 @@ def _parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("inspect", help="what a stage holds: body, joints, poses, sketches")
     p.add_argument("input", type=Path)
+
+    p = sub.add_parser(
+        "mannequin", help="a skinned mannequin made to measure (MakeHuman shape targets)"
+    )
+    p.add_argument("--height", type=float, required=True, metavar="CM", help="standing height")
+    p.add_argument(
+        "--chest", type=float, required=True, metavar="CM", help="chest girth at the armpits"
+    )
+    p.add_argument(
+        "--waist", type=float, required=True, metavar="CM", help="girth at the natural waist"
+    )
+    p.add_argument(
+        "--hips", type=float, required=True, metavar="CM", help="hip girth at the buttocks"
+    )
+    p.add_argument("--sex", choices=("female", "male"), default="female")
+    p.add_argument("-o", "--output", type=Path, required=True, help="the body .usda to write")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress on stderr")
 
     p = sub.add_parser("folds-demo", help="buckling-mesh cylinders of Fig. 6 and Fig. 9")
     p.add_argument("-o", "--output", type=Path, default=Path("folds-demo"))
@@ -256,6 +290,18 @@ def _folds_options(args: argparse.Namespace) -> dict:
     return {name: getattr(args, name) for name in FOLDS_OPTIONS if getattr(args, name) is not None}
 
 
+def _joint_map(path: Path | None) -> dict | None:
+    """The ``--joint-map`` file's joint map (InputError naming the file when bad)."""
+    if path is None:
+        return None
+    from usdgarment.body.skeleton import parse_joint_map
+
+    try:
+        return parse_joint_map(path.read_text())
+    except (OSError, UnicodeDecodeError, ValueError) as error:
+        raise InputError(f"--joint-map: {error}", file=str(path)) from None
+
+
 def _run(args: argparse.Namespace) -> int:
     if args.command == "process":
         from usdgarment.api import process
@@ -273,12 +319,31 @@ def _run(args: argparse.Namespace) -> int:
                 for k in ("pieces", "hem", "paper", "roll")
                 if getattr(args, k) is not None
             },
+            joint_map=_joint_map(args.joint_map),
+            body=args.body,
         )
         return 0
     if args.command == "inspect":
         from usdgarment.usd.inspect import describe_stage
 
         print(describe_stage(args.input))
+        return 0
+    if args.command == "mannequin":
+        from usdgarment.progress import Progress
+        from usdgarment.usd.write_body import make_mannequin_stage
+
+        progress = Progress(quiet=args.quiet)
+        with progress.stage("mannequin", f"fitting to {args.height:g} cm"):
+            make_mannequin_stage(
+                args.output,
+                height=args.height,
+                chest=args.chest,
+                waist=args.waist,
+                hips=args.hips,
+                sex=args.sex,
+                progress=progress,
+            )
+        progress.say(f"wrote {args.output}")
         return 0
     if args.command == "folds-demo":
         from usdgarment.folds import folds_demo
@@ -353,7 +418,16 @@ def main(argv: list[str] | None = None) -> int:
         stream=sys.stderr,
     )
     try:
-        return _run(args)
+        status = _run(args)
+        sys.stdout.flush()
+        return status
+    except BrokenPipeError:
+        # The reader closed the pipe (`usdgarment inspect X | head`): stop quietly, as Unix
+        # tools do on SIGPIPE. stdout goes to /dev/null so that the flush at exit is silent.
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
+        return 128 + signal.SIGPIPE
     except InputError as error:
         print(f"usdgarment: error: {error}", file=sys.stderr)
         return 2

@@ -7,6 +7,7 @@ write. Everything is written into a temporary folder beside OUTDIR and moved int
 the end, so bad input (exit 2) or an internal error never leaves a partial OUTDIR.
 """
 
+import dataclasses
 import json
 import logging
 import os
@@ -21,7 +22,7 @@ from numpy.typing import NDArray
 
 from usdgarment._files import make_shareable
 from usdgarment._resources import resource_dir
-from usdgarment.body import Body, DistanceField, cached_distance_field
+from usdgarment.body import Body, DistanceField, body_frame, cached_distance_field, grade_points
 from usdgarment.develop import approximate_with_history
 from usdgarment.dress import body_parts
 from usdgarment.errors import InputError
@@ -71,6 +72,7 @@ class Result:
     body_parts: list[str]
     parts: tuple = ()
     timings: dict[str, float] = field(default_factory=dict)
+    graded_onto: str = ""  # the ``body`` stage the sketch was graded onto ("" for none)
 
 
 def _sewn(garment: GarmentMesh, panel) -> NDArray[np.int64]:
@@ -125,6 +127,49 @@ def _choose_sketch(sketches, wanted: str | None, file: str) -> Sketch:
     )
 
 
+def grade_sketch(sketch: Sketch, drawn_on: Body, other: Body) -> Sketch:
+    """The sketch with every stroke carried from the body it was drawn on to ``other``
+    (``usdgarment.body.grade_points``: heights through the landmark heights, across
+    relative to the silhouette's edges), each resampled every 2 cm first so that a
+    straight stroke between far points follows the body in between.
+
+    Raises
+    ------
+    InputError
+        Either body cannot be measured (naming its file and skeleton).
+    """
+    frames = []
+    for b in (drawn_on, other):
+        try:
+            frames.append(body_frame(b))
+        except ValueError as error:
+            raise InputError(
+                f"cannot grade onto or from this body: {error}", file=b.file, prim=b.skeleton_prim
+            ) from None
+    strokes = tuple(
+        dataclasses.replace(
+            st, points=grade_points(densify(st.points, GRADE_SPACING_CM), frames[0], frames[1])
+        )
+        for st in sketch.strokes
+    )
+    return dataclasses.replace(sketch, strokes=strokes)
+
+
+GRADE_SPACING_CM = 2.0  # strokes are resampled this finely before grading
+
+
+def densify(P: NDArray[np.float64], spacing: float) -> NDArray[np.float64]:
+    """The polyline P (k,2) with points inserted so that no segment is longer than
+    ``spacing`` (the original points kept), so that a graded stroke follows the body
+    between its drawn points."""
+    out = [P[:1]]
+    for a, b in zip(P[:-1], P[1:], strict=True):
+        n = max(1, int(np.ceil(np.linalg.norm(b - a) / spacing)))
+        t = np.arange(1, n + 1)[:, None] / n
+        out.append(a + t * (b - a))
+    return np.concatenate(out)
+
+
 def cache_dir() -> Path | None:
     """Folder of the distance-field cache: ``$USDGARMENT_CACHE`` (``off`` for none), else
     ``$XDG_CACHE_HOME/usdgarment`` or ``~/.cache/usdgarment``."""
@@ -143,6 +188,8 @@ def run(
     fabric: str | None = None,
     progress: Progress | None = None,
     voxel: float = 1.0,
+    joint_map: Mapping[str, str] | None = None,
+    body: Path | None = None,
 ) -> Result:
     """Read ``input_path`` (default: the bundled skirt) and :func:`compute` its garment."""
     from usdgarment.usd import read_scene
@@ -159,6 +206,8 @@ def run(
         progress=progress,
         voxel=voxel,
         input_path=input_path,
+        joint_map=joint_map,
+        body=body,
     )
 
 
@@ -171,6 +220,8 @@ def compute(
     progress: Progress | None = None,
     voxel: float = 1.0,
     input_path: Path | None = None,
+    joint_map: Mapping[str, str] | None = None,
+    body: Path | Body | None = None,
 ) -> Result:
     """The developable garment and its patterns for one sketch of ``scene`` (nothing
     written): distance field (Sec. 3), sketch (Sec. 3), the rough panels flattened (Table
@@ -179,10 +230,25 @@ def compute(
     ``scene`` may come from a stage (:func:`usdgarment.usd.read_scene`) or be made of
     arrays (:class:`usdgarment.scene.Scene`); ``sketch`` names the GarmentSketch (its name
     or prim path; default the first); ``iterations`` and ``fabric`` override the sketch's.
+    ``joint_map``: the limbs' joints (``usdgarment.body.JOINT_MAP_KEYS``), overriding the
+    sketch's ``garment:jointMap`` and the structure found from the skeleton. ``body``:
+    another body (a stage path or a :class:`Body`) to dress instead of the scene's: the
+    strokes are graded from the body they were drawn on to it (``grade_sketch``).
     """
     progress = progress or Progress(quiet=True)
-    body = scene.body
     sk = _choose_sketch(scene.sketches, sketch, scene.file)
+    graded_onto = ""
+    if body is None:
+        body = scene.body
+    else:
+        if not isinstance(body, Body):
+            from usdgarment.usd.read_body import read_body
+
+            with progress.stage("read", f"body {body}"):
+                body = read_body(body)
+        with progress.stage("grade", body.file or "body"):
+            sk = grade_sketch(sk, scene.body, body)
+        graded_onto = body.file
     n_iter = sk.iterations if iterations is None else iterations
     if n_iter < 0:
         raise InputError(f"--iterations must be >= 0, got {n_iter}", file=scene.file, prim=sk.prim)
@@ -201,7 +267,7 @@ def compute(
         f"sketch: {len(rough.F)} faces, {len(rough.panel_names)} panels "
         f"({', '.join(rough.panel_names)})"
     )
-    parts = body_parts(rough, body)
+    parts = body_parts(rough, body, joint_map=joint_map or sk.extra.get("joint_map"))
     part_of = {p: part for part in parts for p in part.panels}
     grains = [part_of[p].axis for p in range(len(rough.panel_names))]
     part_names = [part_of[p].name for p in range(len(rough.panel_names))]
@@ -235,6 +301,7 @@ def compute(
         part_names,
         parts,
         dict(progress.timings),
+        graded_onto,
     )
 
 
@@ -258,12 +325,14 @@ def process(
     quiet: bool = False,
     folds: Mapping[str, object] | None = None,
     patterns: Mapping[str, object] | None = None,
+    joint_map: Mapping[str, str] | None = None,
+    body: Path | None = None,
 ) -> dict:
     """Run the whole job and write OUTDIR (see README); return the report.
 
     ``folds``: options of the posed folds (``usdgarment.output.FOLDS_OPTIONS``);
     ``patterns``: options of the pattern files (``usdgarment.output.PATTERN_OPTIONS``);
-    both checked before any work.
+    both checked before any work. ``joint_map``, ``body``: as for :func:`compute`.
     """
     from usdgarment.output import check_folds, check_patterns
 
@@ -274,7 +343,13 @@ def process(
     progress = Progress(quiet=quiet)
     _check_outdir(Path(outdir))
     result = run(
-        input_path, iterations=iterations, sketch=sketch, fabric=fabric, progress=progress
+        input_path,
+        iterations=iterations,
+        sketch=sketch,
+        fabric=fabric,
+        progress=progress,
+        joint_map=joint_map,
+        body=body,
     )
     return write_result(
         result, outdir, fabric=fabric, folds=folds, patterns=patterns, progress=progress
