@@ -1,0 +1,218 @@
+"""Measures of a posed garment over a shot: continuity in time, stretch against the pattern.
+
+What a film pipeline asks of baked folds (paper Sec. 6.2 gives the folds for one pose; a
+shot strings many together):
+
+- :func:`frame_steps`: how far each fold vertex moves from one frame to the next beyond
+  the motion of the body point it lies over (a fold that pops shows as a large step
+  while the body under it barely moves). The body points are fixed once, on the rest
+  pose (:func:`body_anchors`), and posed with the body (:func:`anchor_points`).
+- :func:`area_ratios`: per panel, 3D area of the posed fold mesh over its pattern area
+  (cloth neither stretches nor shrinks much: 0.95-1.05).
+- :func:`edge_ratios`: per triangle edge, posed 3D length over its length on the pattern
+  (a thread longer than 1.1 times its pattern length is stretched cloth; a triangle
+  whose longest edge is 3 times its pattern length is a "blade").
+
+All take and return numpy arrays, in cm; none reads USD.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+__all__ = [
+    "anchor_points",
+    "area_ratios",
+    "body_anchors",
+    "edge_ratios",
+    "frame_steps",
+    "step_summary",
+]
+
+
+def _points(P: ArrayLike, name: str, ndim: int = 2) -> NDArray[np.float64]:
+    A = np.asarray(P, dtype=np.float64)
+    if A.ndim != ndim or A.shape[-1] != 3 or not np.isfinite(A).all():
+        shape = "(k,3)" if ndim == 2 else "(T,k,3)"
+        raise ValueError(f"{name} must be a finite {shape} array, got shape {A.shape}")
+    return A
+
+
+def _faces(F: ArrayLike, n: int, name: str = "faces") -> NDArray[np.int64]:
+    A = np.asarray(F)
+    if A.ndim != 2 or A.shape[1] != 3 or not np.issubdtype(A.dtype, np.integer):
+        raise ValueError(f"{name} must be an (m,3) integer array, got {A.dtype} {A.shape}")
+    if len(A) and (A.min() < 0 or A.max() >= n):
+        raise ValueError(f"{name} index out of range [0, {n})")
+    return A.astype(np.int64, copy=False)
+
+
+def body_anchors(
+    points: ArrayLike, body_V: ArrayLike, body_F: ArrayLike
+) -> tuple[NDArray[np.int64], NDArray[np.float64]]:
+    """The body point each garment point lies over: its closest point on the body mesh.
+
+    Parameters
+    ----------
+    points : (k,3) float, garment points (cm), e.g. the rest-pose fold mesh.
+    body_V : (n,3) float, the body's points in the same pose (cm).
+    body_F : (m,3) int, the body's triangles.
+
+    Returns
+    -------
+    (tri, bary): (k,) int64 the closest triangle of each point, (k,3) float64 the
+    barycentric coordinates of the closest point in it (non-negative, summing to 1).
+    """
+    import igl
+
+    P = _points(points, "points")
+    B = _points(body_V, "body_V")
+    F = _faces(body_F, len(B), "body_F")
+    _, tri, C = igl.point_mesh_squared_distance(P, B, F)
+    tri = np.asarray(tri, np.int64).ravel()
+    A, Bp, Cp = (B[F[tri, i]] for i in range(3))
+    # Barycentric coordinates of C in its triangle (least squares on the two edges).
+    e1, e2, d = Bp - A, Cp - A, np.asarray(C) - A
+    d11 = np.einsum("ij,ij->i", e1, e1)
+    d12 = np.einsum("ij,ij->i", e1, e2)
+    d22 = np.einsum("ij,ij->i", e2, e2)
+    r1 = np.einsum("ij,ij->i", d, e1)
+    r2 = np.einsum("ij,ij->i", d, e2)
+    det = d11 * d22 - d12 * d12
+    det = np.where(np.abs(det) > 1e-300, det, 1.0)
+    v = (d22 * r1 - d12 * r2) / det
+    w = (d11 * r2 - d12 * r1) / det
+    bary = np.clip(np.stack([1.0 - v - w, v, w], axis=1), 0.0, 1.0)
+    bary /= np.maximum(bary.sum(axis=1, keepdims=True), 1e-300)
+    return tri, bary
+
+
+def anchor_points(
+    body_V: ArrayLike, body_F: ArrayLike, tri: ArrayLike, bary: ArrayLike
+) -> NDArray[np.float64]:
+    """The anchors of :func:`body_anchors` on a posed body.
+
+    Parameters
+    ----------
+    body_V : (n,3) or (T,n,3) float, the posed body points (one pose or T poses), cm.
+    body_F : (m,3) int, the body's triangles.
+    tri, bary : from :func:`body_anchors`.
+
+    Returns
+    -------
+    (k,3) or (T,k,3) float64, cm.
+    """
+    B = np.asarray(body_V, dtype=np.float64)
+    if B.ndim not in (2, 3) or B.shape[-1] != 3:
+        raise ValueError(f"body_V must be an (n,3) or (T,n,3) array, got shape {B.shape}")
+    F = _faces(body_F, B.shape[-2], "body_F")
+    t = np.asarray(tri, np.int64)
+    w = np.asarray(bary, np.float64)
+    if t.ndim != 1 or w.shape != (len(t), 3):
+        raise ValueError(f"tri must be (k,) and bary (k,3), got {t.shape} and {w.shape}")
+    corners = B[..., F[t], :]  # (..., k, 3 corners, 3)
+    return np.einsum("...kcj,kc->...kj", corners, w)
+
+
+def frame_steps(folds: ArrayLike, anchors: ArrayLike) -> NDArray[np.float64]:
+    """Per frame pair and vertex, the length of the fold vertex's step beyond its body
+    point's: ``|(V[t+1] - V[t]) - (B[t+1] - B[t])|`` (cm).
+
+    Parameters
+    ----------
+    folds : (T,k,3) float, the posed fold mesh of T consecutive frames, cm.
+    anchors : (T,k,3) float, the body point under each fold vertex in the same frames
+        (:func:`anchor_points`), cm.
+
+    Returns
+    -------
+    (T-1,k) float64, cm. A garment that is a Lipschitz function of the pose has steps
+    that halve when the shot is sampled twice as finely.
+    """
+    V = _points(folds, "folds", ndim=3)
+    B = _points(anchors, "anchors", ndim=3)
+    if V.shape != B.shape or len(V) < 2:
+        raise ValueError(
+            f"folds and anchors must be the same (T>=2,k,3), got {V.shape}, {B.shape}"
+        )
+    D = np.diff(V, axis=0) - np.diff(B, axis=0)
+    return np.sqrt(np.einsum("tkj,tkj->tk", D, D))
+
+
+def step_summary(steps: ArrayLike, q: float = 99.0) -> dict[str, float]:
+    """``max_cm`` (over all vertices and frame pairs), ``p<q>_cm`` (the largest, over frame
+    pairs, of the q-th percentile over vertices), and the frame pair index of the maximum
+    (``worst_pair``) of a :func:`frame_steps` array."""
+    S = np.asarray(steps, dtype=np.float64)
+    if S.ndim != 2 or S.size == 0:
+        raise ValueError(f"steps must be a non-empty (T-1,k) array, got shape {S.shape}")
+    per_pair = np.percentile(S, q, axis=1)
+    return {
+        "max_cm": float(S.max()),
+        f"p{q:g}_cm": float(per_pair.max()),
+        "worst_pair": int(np.argmax(S.max(axis=1))),
+    }
+
+
+def _areas(X: NDArray, F: NDArray) -> NDArray[np.float64]:
+    a, b, c = X[F[:, 0]], X[F[:, 1]], X[F[:, 2]]
+    if X.shape[1] == 2:
+        u, v = b - a, c - a
+        return 0.5 * np.abs(u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0])
+    return 0.5 * np.linalg.norm(np.cross(b - a, c - a), axis=1)
+
+
+def area_ratios(
+    V: ArrayLike, F: ArrayLike, UV: ArrayLike, panel_of_face: ArrayLike
+) -> NDArray[np.float64]:
+    """Per panel, the 3D area of the mesh over its area in the pattern.
+
+    Parameters
+    ----------
+    V : (n,3) float, posed points (cm), e.g. ``Dressing.pose(k)``.
+    F : (m,3) int, triangles (``Dressing.faces``).
+    UV : (n,2) float, pattern coordinates (cm) per vertex (``Dressing.pattern_uv``).
+    panel_of_face : (m,) int, panel id per triangle (``Dressing.panel_of_face``).
+
+    Returns
+    -------
+    (P,) float64, one ratio per panel id in ``np.unique(panel_of_face)`` order (1: the
+    panel has its pattern's area; above 1 stretched, below 1 shrunk).
+    """
+    X = _points(V, "V")
+    T = _faces(F, len(X), "F")
+    U = np.asarray(UV, dtype=np.float64)
+    if U.shape != (len(X), 2) or not np.isfinite(U).all():
+        raise ValueError(f"UV must be a finite ({len(X)},2) array, got shape {U.shape}")
+    pid = np.asarray(panel_of_face)
+    if pid.shape != (len(T),):
+        raise ValueError(f"panel_of_face must have shape ({len(T)},), got {pid.shape}")
+    ids, inv = np.unique(pid, return_inverse=True)
+    a3 = np.bincount(inv, _areas(X, T), len(ids))
+    a2 = np.bincount(inv, _areas(U, T), len(ids))
+    return a3 / np.maximum(a2, 1e-300)
+
+
+def edge_ratios(V: ArrayLike, F: ArrayLike, UV: ArrayLike) -> NDArray[np.float64]:
+    """Per triangle edge, posed 3D length over pattern length.
+
+    Parameters
+    ----------
+    V : (n,3) float, posed points (cm); F : (m,3) int triangles; UV : (n,2) float pattern
+    coordinates (cm) per vertex (the vertices of one triangle lie on one pattern).
+
+    Returns
+    -------
+    (m,3) float64: column e is the edge from corner e to corner e + 1 (mod 3). The row
+    maximum is the triangle's longest edge in pattern units (a blade: above 3).
+    """
+    X = _points(V, "V")
+    T = _faces(F, len(X), "F")
+    U = np.asarray(UV, dtype=np.float64)
+    if U.shape != (len(X), 2) or not np.isfinite(U).all():
+        raise ValueError(f"UV must be a finite ({len(X)},2) array, got shape {U.shape}")
+    nxt = T[:, [1, 2, 0]]
+    l3 = np.linalg.norm(X[nxt] - X[T], axis=2)
+    l2 = np.linalg.norm(U[nxt] - U[T], axis=2)
+    return l3 / np.maximum(l2, 1e-12)
