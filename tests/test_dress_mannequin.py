@@ -124,7 +124,9 @@ def test_shirt_torso_does_not_follow_the_hands(shirt):
     caps only: where the body's torso does not move (elbows_bent, arms_raised, t_pose),
     the shirt below its sleeves (the lowest sleeve vertex at rest; the loose underarm
     above it is skinned partly to the upper arm and rises with it) stays within 1 cm of
-    its rest place, and the sleeves do follow the arms."""
+    its rest place in elbows_bent; with the arms up the cloth pulled by the sleeves
+    slides up (step 2b's strain limiting: it does not stretch) as a whole, a few cm and
+    evenly, not as flaps; and the sleeves do follow the arms."""
     body, dr = shirt
     names = list(body.pose_names)
     rest = dr.pose(names.index("rest"))
@@ -137,7 +139,12 @@ def test_shirt_torso_does_not_follow_the_hands(shirt):
     for pose in ("elbows_bent", "arms_raised", "t_pose"):
         V = dr.pose(names.index(pose))
         moved = np.linalg.norm(V - rest, axis=1)
-        assert moved[low].max() < 1.0, (pose, moved[low].max())
+        if pose == "elbows_bent":
+            assert moved[low].max() < 1.0, (pose, moved[low].max())
+        else:
+            dy = V[low, 1] - rest[low, 1]
+            assert moved[low].max() < 15.0, (pose, moved[low].max())
+            assert dy.min() > -1.0 and np.ptp(dy) < 6.0, (pose, dy.min(), np.ptp(dy))
         assert moved[~torso].max() > 5.0, pose  # the sleeves go with the arms
 
 
@@ -225,7 +232,8 @@ def test_elbow_bend_buckles_the_sleeve_over_several_rows(shirt, shirt_made):
 
     body, dr = shirt
     result, patterns = shirt_made
-    plain = dressing_of(result, patterns, None, bend_spread=0.0)
+    # (seam_blend off too: its averaging over the control graph also spreads the bend)
+    plain = dressing_of(result, patterns, None, bend_spread=0.0, seam_blend=0)
     k = list(body.pose_names).index("elbows_bent")
     spread, alone = _diamond_fraction(dr, k), _diamond_fraction(plain, k)
     assert spread > 0.25 and spread > 1.5 * alone, (spread, alone)

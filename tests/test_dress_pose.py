@@ -200,3 +200,78 @@ def test_inv3_rows_inverts_every_matrix():
     inv = _inv3_rows(np.ascontiguousarray(L.reshape(-1, 9).T)).T.reshape(-1, 3, 3)
     np.testing.assert_allclose(inv, np.linalg.inv(L), rtol=1e-9, atol=1e-9)
     np.testing.assert_allclose(L @ inv, np.broadcast_to(np.eye(3), L.shape), atol=1e-9)
+
+
+def _rotation(axis, degrees):
+    a = np.asarray(axis, float) / np.linalg.norm(axis)
+    t = np.radians(degrees)
+    K = np.array([[0, -a[2], a[1]], [a[2], 0, -a[0]], [-a[1], a[0], 0]])
+    return np.eye(3) + np.sin(t) * K + (1 - np.cos(t)) * K @ K
+
+
+def _nudged_body(body, k, joint, axis, degrees_list):
+    """The body with poses: pose k, then pose k with ``joint`` (and its subtree) turned
+    by each of ``degrees_list`` about ``axis`` through its posed place."""
+    import dataclasses
+
+    j = body.joint(joint)
+    sub = [i for i in range(len(body.joint_names)) if _descends(body.joint_parents, i, j)]
+    S0 = body.skinning_transforms[k]
+    c = body.bind_transforms[j][3, :3] @ S0[j][:3, :3] + S0[j][3, :3]
+    poses = [S0]
+    for deg in degrees_list:
+        T = np.eye(4)
+        R = _rotation(axis, deg).T  # row vectors: p' = p R^T
+        T[:3, :3] = R
+        T[3, :3] = c - c @ R
+        S = S0.copy()
+        S[sub] = S0[sub] @ T
+        poses.append(S)
+    S = np.stack(poses)
+    return dataclasses.replace(
+        body,
+        skinning_transforms=S,
+        posed_points=np.repeat(body.posed_points[k : k + 1], len(S), axis=0),
+        times=np.arange(len(S), dtype=float),
+        pose_names=tuple(f"n{i}" for i in range(len(S))),
+    )
+
+
+def _descends(parents, i, j):
+    while i >= 0:
+        if i == j:
+            return True
+        i = int(parents[i])
+    return False
+
+
+@pytest.mark.parametrize("pose", ["rest", "torso_twist"])
+def test_folds_are_lipschitz_in_the_pose(test_body, rest_field, tube, pose):
+    """A joint (the spine) nudged by 0.1 degree moves every fold vertex a little, about as
+    much as the body moves (steps 1-4 and the buckling mesh are a Lipschitz function of
+    the pose: no push-out, mode or gain that switches), and about twice as much when
+    nudged by 0.2 degree (no jump hidden below the step). At rest the gain of the
+    buckling mesh's step 6 once jumped 0.45 cm for a nudge of 0.1 degree."""
+    g, pats = tube
+    k = list(test_body.pose_names).index(pose)
+    body = _nudged_body(test_body, k, "spine_01", [0.0, 1.0, 0.0], [0.1, 0.2])
+    d = Dressing(g, pats, body, rest_field, "cotton", clearance=0.2, posed_pass=False)
+    V0, V1, V2 = (d.pose(i) for i in range(3))
+    # The body's own step at the tube's top (126 cm), 0.1 degree about the spine joint.
+    j = test_body.joint("spine_01")
+    lever = Y1 - test_body.bind_transforms[j][3, 1]
+    body_step = np.radians(0.1) * np.hypot(lever, R)
+    step1 = np.linalg.norm(V1 - V0, axis=1).max()
+    step2 = np.linalg.norm(V2 - V0, axis=1).max()
+    assert 0.0 < step1 < 2.0 * body_step, (step1, body_step)
+    assert 1.5 * step1 < step2 < 2.5 * step1, (step1, step2)
+
+
+def test_frames_do_not_depend_on_other_frames(dressing, posed):
+    """A frame is a function of its own pose: posed in reverse order, after a pickle round
+    trip (as a farm worker gets the Dressing), it is the same bit for bit."""
+    import pickle
+
+    d2 = pickle.loads(pickle.dumps(dressing))
+    for k in reversed(range(dressing.n_poses)):
+        np.testing.assert_array_equal(d2.pose(k), posed[k])

@@ -78,3 +78,15 @@ def test_bad_input_names_the_argument():
         sm.area_ratios(np.zeros((4, 3)), SQUARE_F, np.zeros((3, 2)), [0, 0])
     with pytest.raises(ValueError, match="F"):
         sm.edge_ratios(np.zeros((4, 3)), SQUARE_F + 2, SQUARE_UV)
+
+
+def test_body_anchors_groups_restrict_the_triangles():
+    # two parallel triangles, z = 0 and z = 10; the point at z = 4 is nearer the first
+    BV = np.array([[0.0, 0, 0], [4, 0, 0], [0, 4, 0], [0, 0, 10], [4, 0, 10], [0, 4, 10]])
+    BF = np.array([[0, 1, 2], [3, 4, 5]])
+    P = np.array([[1.0, 1.0, 4.0], [1.0, 1.0, 4.0]])
+    tri, bary = sm.body_anchors(P, BV, BF, groups=[(np.array([1]), np.array([1]))])
+    np.testing.assert_array_equal(tri, [0, 1])
+    np.testing.assert_allclose(sm.anchor_points(BV, BF, tri, bary)[:, 2], [0.0, 10.0])
+    with pytest.raises(ValueError, match="groups"):
+        sm.body_anchors(P, BV, BF, groups=[(np.array([0]), np.array([5]))])

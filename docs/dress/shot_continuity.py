@@ -89,7 +89,7 @@ def measure(example: str, between: int, *, options: dict | None = None, made=Non
     t0 = time.perf_counter()
     V = np.stack([dr.pose(k) for k in range(dr.n_poses)])
     per_frame = (time.perf_counter() - t0) / dr.n_poses
-    tri, bary = sm.body_anchors(V[0], body.posed_points[0], body.faces)
+    tri, bary = sm.fold_anchors(dr)
     B = sm.anchor_points(body.posed_points, body.faces, tri, bary)
     steps = sm.frame_steps(V, B)
     summ = sm.step_summary(steps)

@@ -25,41 +25,62 @@ pose (Sec. 6.2):
    bends over a length of the order of its own width, so a bent elbow or knee shortens
    several patch rows on the inside of the bend and they buckle into diamonds. With the
    nearest body point's weights alone the sleeve turns almost rigidly about one row.
-3. *Folds.* Every panel's buckling mesh is evaluated on its posed control points; the
-   refined vertices of two panels along a seam (and the two legs of a tube's own seam)
-   are averaged so the garment stays closed.
+   *Across seams* (``seam_blend``, our addition): the control points' weights are then
+   averaged a few rounds over the control graph (grid edges, seams, border nodes held by
+   another panel), so an armhole's torso side and sleeve side move with one blended
+   transform instead of tearing apart (blades) as the arm rises.
+2b. *Strain limiting* (``stretch_limit``, ``limit_iterations``; Sec. 5.2, 6.2: cloth
+   keeps its threads). Skinning stretches cloth where the body's skin stretches (over a
+   raised shoulder). Every control-grid edge (a thread) is limited to ``stretch_limit``
+   times its pattern length, seam columns are held together and border nodes held by an
+   earlier panel stay as near it as at rest: a few local / global steps (projective
+   dynamics: each stretched edge's vector shortened to its limit, compressed ones kept,
+   then one sparse solve, factorised once, for the nearest points, lightly pulled towards
+   the skinned ones), each followed by the push out of the body (rest space through each
+   point's own transform, the smooth ramp below along the field gradient). Where
+   skinning would stretch the cloth, it slides; compression stays and becomes folds.
+3. *Folds.* Every panel's buckling mesh is evaluated on its posed control points, with
+   the rest control normals carried by the skinning as reference normals (where the
+   control mesh crumples its own normal flips); the refined vertices of two panels along
+   a seam (and the two legs of a tube's own seam) are averaged so the garment stays
+   closed.
 4. *Collisions of the refined vertices.* The distance field is that of the rest body.
-   Rather than building a field per pose (3 s each for the mannequin at 1 cm), each refined
-   vertex has its own skin weights (from the nearest rest body point, bound at set-up);
-   per pose it is pulled back to rest space by the inverse of its own blended skinning
-   transform, pushed out to ``clearance`` there (one step along the field gradient taken
-   at its rest place, precomputed; the displacements smoothed over the panel grid,
-   ``smooth_push``; then ``DistanceField.push_out`` for whatever is still short of the
-   clearance), and mapped forward again. Its nearest body
-   points move with nearly the same blended transform, so distances to the body are kept
-   to first order; where the skinning bends strongly (elbow, knee creases) this is an
-   approximation, which :func:`penetration` measures independently on the posed body.
+   Rather than building a field per pose (3 s each for the mannequin at 1 cm), each
+   refined vertex has skin weights (from the nearest rest body point, bound at set-up;
+   a welded or attached vertex takes those of the vertices it follows); per pose it is
+   pulled back to rest space by the inverse of its blended skinning transform and pushed
+   out there along the field gradient at its rest place by a smooth ramp of its distance
+   d (``clearance - d`` below ``clearance - w``, 0 above ``clearance + w``, quadratic
+   between: 1-Lipschitz in d, so the push never snaps), the amounts replaced by their
+   smooth envelope over the panel grid (``smooth_push``), once more by the ramp of what
+   is left, and mapped forward; the displacements go through the seams' weld so the
+   garment stays closed. Its nearest body points move with nearly the same blended
+   transform, so distances to the body are kept to first order; where the skinning bends
+   strongly (elbow, knee creases) this is an approximation, which :func:`penetration`
+   measures independently on the posed body.
 5. *Posed pass* (``posed_pass``), against the posed body mesh itself (UsdSkel's points),
    for what the inverse skinning of step 4 misses in creases: a k-d tree of the posed
-   body vertices (built per pose, 0.7 ms) screens the refined vertices (those less than
-   3 mm above the tangent plane of their nearest body vertex; the largest value for a
-   vertex really inside was 1.1 mm over the examples); each of those gets its exact
-   local signed distance (closest point on the one-rings of its two nearest body
-   vertices, angle-weighted pseudonormal sign: :class:`_PosedSurface`), and those more
-   than 1 mm inside go out along the pseudonormal to the clearance (the displacements
-   smoothed as in step 4); then what was inside and what the smoothing moved near the
-   body is asked again, and whatever is still inside goes straight to its closest point
-   plus the clearance (outside there, unless the body intersects itself: step 6). A
-   vertex caught in a crease narrower than twice the clearance (a skirt's hem between
-   thigh and calf in a deep squat) cannot be the clearance away from both sides and may
-   stay up to the clearance inside one of them.
+   body vertices (built per pose) screens the refined vertices (those less than the
+   ramp's reach plus 0.5 mm above the tangent plane of their nearest body vertex); each
+   of those gets its exact local signed distance (closest point on the one-rings of its
+   two nearest body vertices, angle-weighted pseudonormal sign: :class:`_PosedSurface`)
+   and moves out along the pseudonormal by the same smooth ramp (up to three rounds on
+   what moved); no vertex snaps to a closest point. A vertex caught in a crease narrower
+   than twice the clearance (a skirt's hem between thigh and calf in a deep squat)
+   cannot be the clearance away from both sides and may stay up to the clearance inside
+   one of them.
 6. *Exact pass* (``exact_pass``): the local sign of step 5 is exact on a closed manifold
    body that does not intersect itself. A posed body does intersect itself (the calf
    inside the thigh in a squat, the forearm in the upper arm at a bent elbow), and there
    the nearest sheet can be one inside another part; step 5 sees it when the two
-   one-rings disagree. Then (``"auto"``), or always (``"always"``), every vertex is
-   signed by libigl's fast winding number and whatever is inside goes to its closest
-   surface point (AABB tree) plus the clearance.
+   one-rings disagree where the vertices end up. Then (``"auto"``), or always
+   (``"always"``), every vertex is signed by libigl's fast winding number and whatever
+   is inside goes to its closest surface point (AABB tree) plus the clearance.
+
+Every step is a fixed sequence of Lipschitz maps of the skinning transforms, so a
+frame's folds are a continuous function of its own pose (no warm start from another
+frame); ``docs/dress/shot_continuity.py`` measures it on a slerped animation with
+:mod:`usdgarment.dress.shot_metrics`.
 
 Set-up cost: skin-weight transfer for control points and refined vertices (exact closest
 triangles, each part's garment from its own body triangles: ``BodyPart.skin_faces``).
@@ -82,6 +103,7 @@ import numpy as np
 import scipy.sparse as sp
 from numpy.typing import NDArray
 from scipy import ndimage
+from scipy.sparse.linalg import splu
 
 from usdgarment._threads import submit
 from usdgarment.body.body import Body
@@ -101,7 +123,20 @@ from usdgarment.sketch.garment_mesh import GarmentMesh
 __all__ = ["Dressing"]
 
 # The numeric options that Dressing.check_options checks for being finite numbers.
-_NUMBER_OPTIONS = ("clearance", "loose_gap", "sleeve_push", "bend_spread", "weld_tol", "gravity")
+_NUMBER_OPTIONS = (
+    "clearance",
+    "loose_gap",
+    "sleeve_push",
+    "bend_spread",
+    "weld_tol",
+    "gravity",
+    "stretch_limit",
+    "limit_iterations",
+    "seam_blend",
+)
+# Step 2b: weight of the pull towards the skinned control points against one constraint
+# (small: where skinning would stretch the cloth, the cloth slides instead).
+_ANCHOR = 0.002
 _SEAM_REACH = 3.0  # times the attach tolerance, for border vertices sewn to that panel
 
 log = logging.getLogger(__name__)
@@ -131,6 +166,14 @@ def _inv3_rows(T: NDArray) -> NDArray[np.float64]:
     out[2], out[5], out[8] = b * f - c * e, c * d - a * f, a * e - b * d
     out /= det
     return out
+
+
+def _ramp(d: NDArray, clearance: float, width: float) -> NDArray[np.float64]:
+    """Push-out amount (cm) for a signed distance d: ``clearance - d`` below
+    ``clearance - width``, 0 above ``clearance + width``, a quadratic between (C1,
+    1-Lipschitz in d, and d + ramp(d) >= clearance - width / 4 wherever it acts)."""
+    x = clearance + width - d
+    return np.where(x >= 2.0 * width, x - width, np.where(x > 0.0, x * x / (4.0 * width), 0.0))
 
 
 class Dressing:
@@ -166,6 +209,11 @@ class Dressing:
         intersecting itself near the garment, or always when ``posed_pass`` is off;
         ``"always"``; ``"never"``. It costs about 60 ms per pose for the shirt (libigl's
         winding-number octree and AABB tree of the posed body, built per pose).
+    stretch_limit : step 2b, the longest a control-grid edge may be, in times its
+        pattern length (>= 1; 1.03 by default).
+    limit_iterations : step 2b's local / global steps (0: no strain limiting).
+    seam_blend : step 2's rounds of averaging the control points' skin weights over the
+        control graph (0: off).
 
     Attributes
     ----------
@@ -179,6 +227,7 @@ class Dressing:
     control_offsets : (P+1,) start of each pattern's control points in
         :meth:`control_points` (row-major (nr, nc) grids).
     n_vertices : NV.
+    rest_points : (NV,3) float64, the folds mesh in the rest pose before collisions (cm).
     """
 
     def __init__(
@@ -200,6 +249,9 @@ class Dressing:
         posed_pass: bool = True,
         smooth_push: bool = True,
         exact_pass: str = "auto",
+        stretch_limit: float = 1.03,
+        limit_iterations: int = 4,
+        seam_blend: int = 4,
     ):
         if len(patterns) == 0:
             raise ValueError("patterns is empty")
@@ -211,14 +263,19 @@ class Dressing:
             bend_spread=bend_spread,
             weld_tol=weld_tol,
             exact_pass=exact_pass,
+            stretch_limit=stretch_limit,
+            limit_iterations=limit_iterations,
+            seam_blend=seam_blend,
         )
         lam = _fabric(fabric).lam if isinstance(fabric, str) else float(fabric)
         self.body = body
         self.field = field
         self.clearance = float(clearance)
         self._posed_reach = 4.0
-        self._posed_screen = 0.3
-        self._posed_tol = 0.1
+        self._ramp_width = 0.1  # cm, the fall-off of the smooth push-outs (_ramp)
+        # Step 5 asks the vertices less than this above their nearest body vertex's tangent
+        # plane (the ramp acts below clearance + width; the plane is not the surface).
+        self._posed_screen = self.clearance + self._ramp_width + 0.05
         self.posed_pass = bool(posed_pass)
         self.smooth_push = bool(smooth_push)
         self.exact_pass = exact_pass
@@ -238,6 +295,7 @@ class Dressing:
             BucklingMesh(R, g.uv, subdiv=subdiv) for R, g in zip(rest, self.grids, strict=True)
         ]
         self._stacks = BucklingMesh.stacks(self.meshes)
+        self._c_normals = np.concatenate([m.rest_normals.reshape(-1, 3) for m in self.meshes])
         sizes = [m.n_vertices for m in self.meshes]
         self.vertex_offsets = np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)
         self.n_vertices = int(self.vertex_offsets[-1])
@@ -262,17 +320,32 @@ class Dressing:
         self._c_idx, self._c_w = self._transfer(C, self.control_offsets)
         if bend_spread > 0:
             self._c_idx, self._c_w = self._spread_along_limbs(bend_spread)
+        self.stretch_limit = float(stretch_limit)
+        self.limit_iterations = int(limit_iterations)
+        self._set_constraints(pairs, weld_tol)
+        if seam_blend > 0:
+            self._c_idx, self._c_w = self._blend_across_seams(int(seam_blend))
         V0 = self._evaluate(self._c_rest)
         S = self._attach_matrix(V0, 2.0 * weld_tol)
         if S is not None:
             S = (S @ S @ S).tocsr()  # chains: a sleeve back on a sleeve front on the torso
             self._weld = S if self._weld is None else (S @ self._weld).tocsr()
         V0 = self._evaluate(self._c_posed_rest)
+        self.rest_points = V0
         self._v_grad = field.gradient(V0)
         self._v_idx, self._v_w = self._transfer(V0, self.vertex_offsets)
         J = len(body.joint_names)
         self._c_W = _weight_matrix(self._c_idx, self._c_w, J)
-        self._v_W = _weight_matrix(self._v_idx, self._v_w, J)
+        W = _weight_matrix(self._v_idx, self._v_w, J)
+        if self._weld is not None:
+            # A welded or attached vertex moves with the vertices it follows: it takes their
+            # skin weights too, so that step 4 maps it back to rest space with the
+            # transform that moved it (with its own, an armhole vertex held by the torso
+            # and skinned to the arm lands deep inside the rest body as the arm rises).
+            W = (self._weld @ W).tocsr()
+            W = (sp.diags(1.0 / np.maximum(np.asarray(W.sum(axis=1)).ravel(), 1e-12)) @ W).tocsr()
+        self._v_W = W
+        self._c_grad = field.gradient(self._c_posed_rest)
         # Steps 5-6: the body's topology once; its posed points, normals and k-d tree for
         # the last pose asked for (a shot of thousands of frames must not hold one each).
         self._surface = _PosedSurface(body.faces, len(body.points)) if posed_pass else None
@@ -303,6 +376,11 @@ class Dressing:
                 raise ValueError(f"{name} must be finite, got {v!r}")
         if options.get("bend_spread", 0.0) < 0:
             raise ValueError(f"bend_spread must be >= 0 cm, got {options['bend_spread']!r}")
+        if options.get("stretch_limit", 1.0) < 1.0:
+            raise ValueError(f"stretch_limit must be >= 1, got {options['stretch_limit']!r}")
+        for name in ("limit_iterations", "seam_blend"):
+            if options.get(name, 0) < 0:
+                raise ValueError(f"{name} must be >= 0, got {options[name]!r}")
         if not 0.0 <= options.get("gravity", 0.0) <= 1.0:
             raise ValueError(f"gravity must be in [0, 1], got {options['gravity']!r}")
 
@@ -345,6 +423,28 @@ class Dressing:
             K = np.exp(-0.5 * d * d)
             K /= K.sum(axis=1, keepdims=True)
             W[o : o + nr * nc] = np.einsum("ijc,jcq->icq", K, G).reshape(-1, J)
+        k = min(8, J)
+        idx = np.argsort(-W, axis=1, kind="stable")[:, :k]
+        w = np.take_along_axis(W, idx, axis=1)
+        w /= w.sum(axis=1, keepdims=True)
+        return idx.astype(np.int64), w
+
+    def _blend_across_seams(self, steps):
+        """Step 2's skin weights made continuous across the seams: ``steps`` rounds of
+        averaging every control point's weights with the mean of its neighbours in the
+        constraint graph (grid edges, seams, border nodes held by another panel), so
+        that an armhole's two sides (torso and sleeve) move with one blended transform
+        and the cloth between does not tear into blades as the arm rises; the 8 largest
+        weights kept, renormalised."""
+        J = len(self.body.joint_names)
+        W = _weight_matrix(self._c_idx, self._c_w, J).toarray()
+        a, b = self._k_a, self._k_b
+        n = len(W)
+        A = sp.csr_matrix((np.ones(2 * len(a)), (np.r_[a, b], np.r_[b, a])), shape=(n, n))
+        deg = np.maximum(np.asarray(A.sum(axis=1)).ravel(), 1.0)
+        avg = (sp.diags(0.5 / deg) @ A).tocsr()
+        for _ in range(steps):
+            W = 0.5 * W + avg @ W
         k = min(8, J)
         idx = np.argsort(-W, axis=1, kind="stable")[:, :k]
         w = np.take_along_axis(W, idx, axis=1)
@@ -404,6 +504,82 @@ class Dressing:
         cnt = np.asarray(G.sum(axis=1)).ravel()
         return (G.T @ sp.diags(1.0 / cnt) @ G).tocsr()
 
+    def _set_constraints(self, pairs, weld_tol):
+        """Step 2b's constraints on the control points: every grid edge (a thread of the
+        weave; shear stays free, as in woven cloth) at most ``stretch_limit`` times its
+        length on the pattern (or at rest, where the rest push-out already made it
+        longer), the two columns of a seam together, and a border node held by an
+        earlier panel's border (a sleeve's armhole on the torso, as ``_attach_matrix``
+        does for the refined vertices) at most as far from that panel's nearest border
+        node as at rest."""
+        C0 = self._c_posed_rest
+        a_list, b_list, lim = [], [], []
+        grid_idx = []
+        for i, g in enumerate(self.grids):
+            nr, nc = g.shape
+            ids = self.control_offsets[i] + np.arange(nr * nc).reshape(nr, nc)
+            grid_idx.append(ids)
+            uv = g.uv
+            for sa, sb in (
+                ((slice(None), slice(0, -1)), (slice(None), slice(1, None))),
+                ((slice(0, -1), slice(None)), (slice(1, None), slice(None))),
+            ):
+                a, b = ids[sa].ravel(), ids[sb].ravel()
+                l_uv = np.linalg.norm(uv[sa] - uv[sb], axis=-1).ravel()
+                l_0 = np.linalg.norm(C0[a] - C0[b], axis=1)
+                a_list.append(a)
+                b_list.append(b)
+                lim.append(self.stretch_limit * np.maximum(l_uv, l_0))
+        held = set()
+        for (p, c), (q, d) in pairs:
+            a, b = grid_idx[p][:, c], grid_idx[q][:, d]
+            a_list.append(a)
+            b_list.append(b)
+            lim.append(np.zeros(len(a)))
+            held.update(a.tolist())
+            held.update(b.tolist())
+        order = sorted(range(len(self.grids)), key=lambda i: (self.grids[i].part != "torso", i))
+        name_of = [pt.name for pt in self.patterns]
+
+        def border(i):
+            ids = grid_idx[i]
+            return np.unique(np.concatenate([ids[0], ids[-1], ids[:, 0], ids[:, -1]]))
+
+        for pos, i in enumerate(order[1:], start=1):
+            q = np.array([v for v in border(i) if v not in held], np.int64)
+            if len(q) == 0:
+                continue
+            o = self.control_offsets[i]
+            uvq = self.grids[i].uv.reshape(-1, 2)[q - o]
+            partner = self.patterns[i].border_partner(uvq)
+            for j in order[:pos]:
+                qq = q[partner == name_of[j]]
+                if len(qq) == 0:
+                    continue
+                t = border(j)
+                D = np.linalg.norm(C0[qq][:, None] - C0[t][None], axis=2)
+                k = np.argmin(D, axis=1)
+                dist = D[np.arange(len(qq)), k]
+                near = dist < _SEAM_REACH * 2.0 * weld_tol
+                a_list.append(qq[near])
+                b_list.append(t[k[near]])
+                lim.append(dist[near])
+        a = np.concatenate(a_list).astype(np.int64)
+        b = np.concatenate(b_list).astype(np.int64)
+        n = len(C0)
+        E = len(a)
+        ends = np.concatenate([a, b])
+        signs = np.concatenate([np.ones(E), -np.ones(E)])
+        inc = sp.csr_matrix((signs, (ends, np.tile(np.arange(E), 2))), shape=(n, E))
+        self._k_a, self._k_b, self._k_limit, self._k_inc = a, b, np.concatenate(lim), inc
+        # The global step's matrix (constant: factorised once, on first use).
+        self._k_matrix = (inc @ inc.T + _ANCHOR * sp.identity(n)).tocsc()
+        self._k_lu = None
+
+    def __getstate__(self) -> dict:
+        # A SuperLU factorisation does not pickle: it is made again on first use.
+        return {**self.__dict__, "_k_lu": None}
+
     def _forces(self, C, gravity, loose_gap, sleeve_push):
         D = np.zeros_like(C)
         for part in self.parts:
@@ -430,20 +606,20 @@ class Dressing:
                     D[s] += sleeve_push * f[:, None] * a
         return D
 
-    def _evaluate(self, C):
+    def _evaluate(self, C, N=None):
         """Step 3: every panel's buckling mesh on its posed control points (panels of one
-        control-grid shape, such as the four sleeve panels, in one stacked pass)."""
+        control-grid shape, such as the four sleeve panels, in one stacked pass); N: the
+        reference normals of the control points (``BucklingMesh.evaluate_many``)."""
         V = np.empty((self.n_vertices, 3))
-        for members, stack in self._stacks:
-            P = np.stack(
-                [
-                    C[self.control_offsets[i] : self.control_offsets[i + 1]].reshape(
-                        *self.meshes[i].control_shape, 3
-                    )
-                    for i in members
-                ]
+
+        def grids(X, members):
+            o = self.control_offsets
+            return np.stack(
+                [X[o[i] : o[i + 1]].reshape(*self.meshes[i].control_shape, 3) for i in members]
             )
-            out = stack.evaluate_many(P)
+
+        for members, stack in self._stacks:
+            out = stack.evaluate_many(grids(C, members), None if N is None else grids(N, members))
             for b, i in enumerate(members):
                 V[self.vertex_offsets[i] : self.vertex_offsets[i + 1]] = out[b]
         return V if self._weld is None else self._weld @ V
@@ -509,11 +685,63 @@ class Dressing:
         return int(self.body.skinning_transforms.shape[0])
 
     def control_points(self, k: int) -> NDArray[np.float64]:
-        """(Nc,3) posed control points of all panels for pose index k (steps 1-2)."""
+        """(Nc,3) posed control points of all panels for pose index k (steps 1-2b)."""
+        return self._controls(k)[0]
+
+    def _controls(self, k):
+        """Steps 1-2b for pose k: the control points and their reference normals (the
+        rest control mesh's normals carried by each point's blended transform)."""
         M = self._transforms(k)
         A = _blend(self._c_W, M)
         P = self._c_posed_rest
-        return np.einsum("nj,nji->ni", P, A[:, :3]) + A[:, 3]
+        L = A[:, :3]
+        C = np.einsum("nj,nji->ni", P, L) + A[:, 3]
+        N = np.einsum("nj,nji->ni", self._c_normals, L)
+        N /= np.maximum(np.sqrt(np.einsum("ij,ij->i", N, N)), 1e-12)[:, None]
+        if self.limit_iterations == 0:
+            return C, N
+        Linv = _inv3_rows(np.ascontiguousarray(A.reshape(-1, 12).T)).T.reshape(-1, 3, 3)
+        return self._limit_strain(C, L, A[:, 3], Linv), N
+
+    def _limit_strain(self, C, L, t, Linv):
+        """Step 2b, strain limiting coupled with the collisions: ``limit_iterations``
+        local / global steps (projective dynamics). Local: every constraint's current
+        vector, shortened to its limit where it is longer (:meth:`_set_constraints`;
+        compressed cloth keeps its vector, so it still buckles). Global: the points
+        nearest to those vectors, pulled lightly (``_ANCHOR``) towards the skinned points
+        C, one sparse solve with a matrix factorised once. Then the push out of the body
+        (rest space through each point's own blended transform L, t; the smooth
+        :func:`_ramp` along the field gradient). A fixed number of Lipschitz maps: the
+        result is a Lipschitz function of the pose, with no threshold that switches."""
+        if self._k_lu is None:
+            self._k_lu = splu(self._k_matrix)
+        a, b, lim, inc = self._k_a, self._k_b, self._k_limit, self._k_inc
+        anchor = _ANCHOR * C
+        X = C
+        for _ in range(self.limit_iterations):
+            d = X[a] - X[b]
+            ln = np.sqrt(np.einsum("ij,ij->i", d, d))
+            r = d * np.minimum(1.0, lim / np.maximum(ln, 1e-12))[:, None]
+            X = self._k_lu.solve(inc @ r + anchor)
+            q = np.einsum("nj,nji->ni", X - t, Linv)
+            X = X + np.einsum("nj,nji->ni", self._field_push(q), L)
+        return X
+
+    def _field_push(self, q):
+        """(n,3) rest-space displacements of rest-space points q: the smooth ramp of their
+        distance along the field's gradient there (0 outside the field's box, which
+        reaches beyond the body by more than the ramp's reach)."""
+        lo, hi = self.field.bounds
+        out = np.zeros_like(q)
+        inb = np.flatnonzero(np.all((q > lo) & (q < hi), axis=1))
+        if len(inb) == 0:
+            return out
+        qi = np.take(q, inb, axis=0)
+        r = _ramp(self.field.sample(qi), self.clearance, self._ramp_width)
+        act = np.flatnonzero(r > 0.0)
+        if len(act):
+            out[inb[act]] = r[act, None] * self.field.gradient(np.take(qi, act, axis=0))
+        return out
 
     def _transforms(self, k):
         T = self.body.skinning_transforms
@@ -548,31 +776,14 @@ class Dressing:
 
     def _pose(self, k, jobs):
         """Steps 1-6 for pose k, with :meth:`pose`'s worker jobs."""
-        V = self._evaluate(self.control_points(k))
+        V = self._evaluate(*self._controls(k))
         if self.posed_pass:
             # Step 5's screen query on the worker while step 4 runs here (the k-d tree
             # query does not hold the GIL); step 4 works on a copy of V and the vertices
             # it moves are asked again in step 5.
             jobs["screen"] = submit(self._screen_query, jobs["tree"], V)
         L, t, Linv = jobs["frames"].result()
-        q = np.einsum("nj,nji->ni", V - t, Linv)
-        d = self.field.sample(q)
-        hit = np.flatnonzero(d < self.clearance)
-        if len(hit):
-            # One step along the field gradient at the vertex's rest place (precomputed),
-            # smoothed, then the exact push-out for what is still short of the clearance.
-            D = np.zeros_like(q)
-            step = self.clearance - d[hit] + 0.01 * self.field.voxel
-            D[hit] = step[:, None] * np.take(self._v_grad, hit, axis=0)
-            if self.smooth_push:
-                D = self._smooth_displacement(D)
-            moved = np.flatnonzero(np.einsum("ij,ij->i", D, D) > 0)
-            q_moved = np.take(q, moved, axis=0)
-            q2 = self.field.push_out(q_moved + np.take(D, moved, axis=0), self.clearance)
-            V = V.copy()
-            V[moved] += np.einsum("nj,nji->ni", q2 - q_moved, np.take(L, moved, axis=0))
-        else:
-            moved = hit  # none
+        V, moved = self._rest_push(V, L, t, Linv)
         overlaps = True
         if self.posed_pass:
             jobs["geometry"].result()
@@ -585,6 +796,58 @@ class Dressing:
         if self.exact_pass == "always" or (self.exact_pass == "auto" and overlaps):
             V = self._exact_pass(V, k)
         return V
+
+    def _rest_push(self, V, L, t, Linv):
+        """Step 4: the refined vertices in rest space (each through its own blended
+        transform), pushed out along the field gradient at their rest place by the smooth
+        :func:`_ramp` of their distance (its envelope over the panel grid with
+        ``smooth_push``), then once more by the ramp of what is left, and mapped forward.
+        Returns the new V and the indices of the vertices it moved."""
+        c, w = self.clearance, self._ramp_width
+        q = np.einsum("nj,nji->ni", V - t, Linv)
+        lo, hi = self.field.bounds  # beyond the box (10 cm round the body) no push
+        inb = np.flatnonzero(np.all((q > lo) & (q < hi), axis=1))
+        d = self.field.sample(np.take(q, inb, axis=0))
+        near = inb[d < c + w]
+        if len(near) == 0:
+            return V, near
+        amount = np.zeros(len(V))
+        amount[near] = _ramp(d[d < c + w], c, w)
+        if self.smooth_push:
+            amount = self._smooth_amount(amount)
+        moved = np.flatnonzero(amount > 0.0)
+        G = np.take(self._v_grad, moved, axis=0)
+        qm = np.take(q, moved, axis=0) + amount[moved, None] * G
+        qm += self._field_push(qm)
+        D = np.zeros_like(V)
+        Lm = np.take(L, moved, axis=0)
+        D[moved] = np.einsum("nj,nji->ni", qm - np.take(q, moved, axis=0), Lm)
+        return V + self._welded(D), moved
+
+    def _welded(self, D):
+        """Displacements D (n,3) as the seams carry them: a welded or attached vertex
+        moves as the vertices it follows (so the garment stays closed)."""
+        return D if self._weld is None else self._weld @ D
+
+    def _smooth_amount(self, amount):
+        """The smooth envelope over each panel's grid of a push-out amount per vertex: the
+        3 x 3 maximum, then the 5 x 5 mean, never below the amount itself (both filters
+        are Lipschitz in their input: no switch)."""
+        out = amount.copy()
+        for i, m in enumerate(self.meshes):
+            s = slice(self.vertex_offsets[i], self.vertex_offsets[i + 1])
+            G = amount[s].reshape(m.grid_shape)
+            rows, cols = np.flatnonzero(G.any(axis=1)), np.flatnonzero(G.any(axis=0))
+            if len(rows) == 0:
+                continue
+            r0, r1 = max(rows[0] - 4, 0), min(rows[-1] + 5, G.shape[0])
+            c0, c1 = max(cols[0] - 4, 0), min(cols[-1] + 5, G.shape[1])
+            g = G[r0:r1, c0:c1]
+            env = ndimage.uniform_filter(ndimage.maximum_filter(g, size=3), 5, mode="nearest")
+            H = G.copy()
+            H[r0:r1, c0:c1] = np.maximum(env, g)
+            out[s] = H.ravel()
+        return out
 
     def _vertex_frames(self, M):
         """Each refined vertex's blended skinning transform: linear part, translation and
@@ -621,33 +884,6 @@ class Dressing:
             idx = i
         return V
 
-    def _smooth_displacement(self, D):
-        """A smooth envelope of the push-out displacements over each panel's grid: the
-        magnitude dilated (3 x 3) then averaged (5 x 5), along the averaged direction, so
-        that a region pushed out moves as one smooth bump rather than vertex by vertex."""
-        out = np.zeros_like(D)
-        for i, m in enumerate(self.meshes):
-            s = slice(self.vertex_offsets[i], self.vertex_offsets[i + 1])
-            G = D[s].reshape(*m.grid_shape, 3)
-            mag = np.sqrt(np.einsum("ijk,ijk->ij", G, G))
-            rows, cols = np.flatnonzero(mag.any(axis=1)), np.flatnonzero(mag.any(axis=0))
-            if len(rows) == 0:
-                continue
-            # Only the box round the displaced vertices, with the filters' reach (4) around:
-            # beyond it everything is zero, at the grid's own border the modes apply as before.
-            r0, r1 = max(rows[0] - 4, 0), min(rows[-1] + 5, G.shape[0])
-            c0, c1 = max(cols[0] - 4, 0), min(cols[-1] + 5, G.shape[1])
-            g, mg = G[r0:r1, c0:c1], mag[r0:r1, c0:c1]
-            # grey dilation by a 3 x 3 square = the 3 x 3 maximum filter (separable: faster)
-            env = ndimage.uniform_filter(ndimage.maximum_filter(mg, size=3), 5, mode="nearest")
-            dirs = ndimage.uniform_filter(g, (5, 5, 1), mode="nearest")
-            n = np.sqrt(np.einsum("ijk,ijk->ij", dirs, dirs))
-            ok = n > 1e-12
-            Gs = np.zeros_like(G)
-            Gs[r0:r1, c0:c1][ok] = dirs[ok] * (env[ok] / n[ok])[:, None]
-            out[s] = Gs.reshape(-1, 3)
-        return out
-
     def _screen_query(self, tree, V):
         """The nearest posed body vertex of every vertex of V within step 5's reach, once
         the ``tree`` job has built the k-d tree (worker thread)."""
@@ -667,30 +903,25 @@ class Dressing:
         # The two nearest vertices of the screened ones.
         nearest = S.nearest(V[idx], 2, self._posed_reach)[1]
         overlaps = False
-        for it in range(2):
+        c, w = self.clearance, self._ramp_width
+        for _ in range(3):
             if len(idx) == 0:
                 break
-            d, C, N = S.signed_distance(V[idx], k=2, nearest=nearest)
-            overlaps |= S.conflicts > 0
-            bad = d < (-self._posed_tol if it == 0 else 0.0)
-            if not bad.any():
+            d, _, N = S.signed_distance(V[idx], k=2, nearest=nearest)
+            # Seen intersecting itself where the vertices are now (after the pushes).
+            overlaps = S.conflicts > 0
+            ok = np.isfinite(d)
+            push = np.zeros(len(idx))
+            push[ok] = _ramp(d[ok], c, w)
+            act = push > 0.0
+            if not act.any():
                 break
-            rows = idx[bad]
-            target = C[bad] + self.clearance * N[bad]
-            if it == 0 and self.smooth_push:
-                D = np.zeros_like(V)
-                D[rows] = target - V[rows]
-                D = self._smooth_displacement(D)
-                V += D
-                # Again: what was inside, and what the smoothing moved near the body.
-                m = np.flatnonzero(np.any(D != 0.0, axis=1))
-                sm = np.einsum("ij,ij->i", V[m] - B[j1[m]], Nv[j1[m]])
-                idx = np.union1d(rows, m[sm < self._posed_screen])
-            else:
-                # At the closest point plus the clearance along its pseudonormal a vertex is
-                # outside, unless the body intersects itself there: step 6 then follows.
-                V[rows] = target
-                break
+            # The smooth ramp along the pseudonormal: no snap to the closest point.
+            D = np.zeros_like(V)
+            D[idx[act]] = push[act, None] * N[act]
+            D = self._welded(D)
+            V += D
+            idx = np.flatnonzero(np.any(D != 0.0, axis=1))
             nearest = None
         return V, overlaps
 

@@ -18,6 +18,8 @@ All take and return numpy arrays, in cm; none reads USD.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
@@ -25,6 +27,7 @@ __all__ = [
     "anchor_points",
     "area_ratios",
     "body_anchors",
+    "fold_anchors",
     "edge_ratios",
     "frame_steps",
     "step_summary",
@@ -49,7 +52,11 @@ def _faces(F: ArrayLike, n: int, name: str = "faces") -> NDArray[np.int64]:
 
 
 def body_anchors(
-    points: ArrayLike, body_V: ArrayLike, body_F: ArrayLike
+    points: ArrayLike,
+    body_V: ArrayLike,
+    body_F: ArrayLike,
+    *,
+    groups: Sequence[tuple[ArrayLike, ArrayLike]] | None = None,
 ) -> tuple[NDArray[np.int64], NDArray[np.float64]]:
     """The body point each garment point lies over: its closest point on the body mesh.
 
@@ -58,19 +65,40 @@ def body_anchors(
     points : (k,3) float, garment points (cm), e.g. the rest-pose fold mesh.
     body_V : (n,3) float, the body's points in the same pose (cm).
     body_F : (m,3) int, the body's triangles.
+    groups : optional (point indices, body triangle indices) pairs: those points look for
+        their closest point on those triangles only (a sleeve on the arm, not on the
+        torso it hangs beside at rest); the other points on all triangles.
 
     Returns
     -------
-    (tri, bary): (k,) int64 the closest triangle of each point, (k,3) float64 the
-    barycentric coordinates of the closest point in it (non-negative, summing to 1).
+    (tri, bary): (k,) int64 the closest triangle of each point (an index into body_F),
+    (k,3) float64 the barycentric coordinates of the closest point in it (non-negative,
+    summing to 1).
     """
     import igl
 
     P = _points(points, "points")
     B = _points(body_V, "body_V")
     F = _faces(body_F, len(B), "body_F")
-    _, tri, C = igl.point_mesh_squared_distance(P, B, F)
-    tri = np.asarray(tri, np.int64).ravel()
+    tri = np.zeros(len(P), np.int64)
+    C = np.zeros_like(P)
+    rest = np.ones(len(P), bool)
+    for rows, faces in groups or ():
+        r = np.asarray(rows, np.int64)
+        f = np.asarray(faces, np.int64)
+        if len(r) == 0:
+            continue
+        if len(f) == 0 or f.min() < 0 or f.max() >= len(F):
+            raise ValueError("groups: triangle indices must be non-empty and index body_F")
+        _, t, c = igl.point_mesh_squared_distance(P[r], B, np.ascontiguousarray(F[f]))
+        tri[r] = f[np.asarray(t, np.int64).ravel()]
+        C[r] = c
+        rest[r] = False
+    if rest.any():
+        r = np.flatnonzero(rest)
+        _, t, c = igl.point_mesh_squared_distance(P[r], B, F)
+        tri[r] = np.asarray(t, np.int64).ravel()
+        C[r] = c
     A, Bp, Cp = (B[F[tri, i]] for i in range(3))
     # Barycentric coordinates of C in its triangle (least squares on the two edges).
     e1, e2, d = Bp - A, Cp - A, np.asarray(C) - A
@@ -86,6 +114,21 @@ def body_anchors(
     bary = np.clip(np.stack([1.0 - v - w, v, w], axis=1), 0.0, 1.0)
     bary /= np.maximum(bary.sum(axis=1, keepdims=True), 1e-300)
     return tri, bary
+
+
+def fold_anchors(dressing) -> tuple[NDArray[np.int64], NDArray[np.float64]]:
+    """:func:`body_anchors` of a :class:`usdgarment.dress.Dressing`'s fold vertices at
+    rest (``rest_points``), each panel's on the body triangles its part is skinned to
+    (``BodyPart.skin_faces``): the body point under a fold vertex is on its own limb."""
+    body = dressing.body
+    part_of = {p: part for part in dressing.parts for p in part.panels}
+    groups = []
+    for i, pt in enumerate(dressing.patterns):
+        part = part_of.get(pt.panel)
+        if part is not None and part.skin_faces is not None:
+            o = dressing.vertex_offsets
+            groups.append((np.arange(o[i], o[i + 1]), part.skin_faces))
+    return body_anchors(dressing.rest_points, body.points, body.faces, groups=groups)
 
 
 def anchor_points(

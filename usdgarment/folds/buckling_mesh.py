@@ -84,6 +84,12 @@ log = logging.getLogger(__name__)
 
 _EPS = 1e-12
 _K_MAX = 5.0  # bound of the thread-length gain of step 6
+# Damping of step 6's gain: a change of the thread length below this fraction of it per
+# unit of gain counts as no change (_gain).
+_GAIN_DAMPING = 0.01
+# Below this fraction of its rest length, a control or surface normal (cross product of
+# the grid's tangents) shrinks instead of staying unit (_soft_unit).
+_NORMAL_FLOOR = 0.25
 
 
 def _ratio_table():
@@ -125,6 +131,16 @@ def _unit(x: NDArray, fallback: NDArray) -> NDArray:
     n = _norm(x)[..., None]
     bad = n < _EPS
     return np.where(bad, fallback, x / np.where(bad, 1.0, n))
+
+
+def _soft_unit(x: NDArray, floor: NDArray) -> NDArray:
+    """``x / max(|x|, floor)``: the unit direction of x where |x| >= floor, shrinking
+    linearly to 0 below it. A Lipschitz function of x (with constant 2 / floor), so that
+    a normal computed from a crumpled control mesh, whose cross product passes through 0
+    as the mesh folds over, turns off the displacements along it instead of flipping them.
+    """
+    n = _norm(x)[..., None]
+    return x / np.maximum(n, np.maximum(floor, _EPS)[..., None])
 
 
 def _hermite(t: NDArray) -> NDArray:
@@ -297,9 +313,13 @@ class BucklingMesh:
         self._d0_v = _norm(C0[self._ip] - C0[self._im])
         self._d0_v = np.where(self._d0_v > _EPS, self._d0_v, 1.0)
         self._d0_u = np.where(self._d0_u > _EPS, self._d0_u, 1.0)
-        self._N0c = _unit(self._control_normals_raw(R), np.array([0.0, 0.0, 1.0]))
+        raw = self._control_normals_raw(R)
+        self._N0c = _unit(raw, np.array([0.0, 0.0, 1.0]))
+        self._m0c = _NORMAL_FLOOR * _norm(raw)
         Ps0 = self._v_pass(C0, np.zeros((nr, NC)))
-        self._N0 = _unit(self._grid_normals_raw(Ps0), np.array([0.0, 0.0, 1.0]))
+        raw = self._grid_normals_raw(Ps0)
+        self._N0 = _unit(raw, np.array([0.0, 0.0, 1.0]))
+        self._m0 = _NORMAL_FLOOR * _norm(raw)
         self._patch_rest()
 
         if rest_uv is None:
@@ -548,11 +568,15 @@ class BucklingMesh:
         dd = np.einsum("...k,...k->...", dD, dD)
         k = np.ones((*lead, pr, 1, NC))
         bd2 = 2.0 * bd
+        # Damped (Levenberg-Marquardt) steps: where the gain hardly changes the length (a
+        # smooth patch, almost no detail to scale) k stays near 1 instead of jumping
+        # between its bounds on float noise, so V is a Lipschitz function of the controls.
+        eps2 = (_GAIN_DAMPING * target) ** 2
         for _ in range(self.length_iterations):
             kdd = k * dd
             seg = np.sqrt(np.maximum(bb + k * (bd2 + kdd), 0.0))
-            dseg = (bd + kdd) / np.maximum(seg, _EPS)
-            step = (target - seg.sum(axis=-2)) / np.maximum(dseg.sum(axis=-2), _EPS)
+            dseg = ((bd + kdd) / np.maximum(seg, _EPS)).sum(axis=-2)
+            step = (target - seg.sum(axis=-2)) * dseg / (dseg * dseg + eps2 + _EPS)
             k = np.minimum(np.maximum(k + step[..., None, :], 0.0), _K_MAX)  # np.clip
         centres = s2 * np.arange(pr) + 0.5 * s2
         I = np.arange(NR)
@@ -603,13 +627,20 @@ class BucklingMesh:
         """
         return self._modes(self._check_points(control_points).copy())
 
-    def _modes(self, P):
-        """Steps 1-6 on P (..., nr, nc, 3) (modified in place)."""
+    def _modes(self, P, normals=None):
+        """Steps 1-6 on P (..., nr, nc, 3) (modified in place); ``normals``: optional
+        reference normals (see :meth:`evaluate_many`)."""
         lead = P.shape[:-3]
         nr, nc = self.control_shape
         NR, NC = self.grid_shape
 
-        Nc = _unit(self._control_normals_raw(P), self._N0c)
+        raw = self._control_normals_raw(P)
+        if normals is not None:
+            # The control mesh's own normal, plus the reference at its rest magnitude: on
+            # a smooth mesh about the same direction, where the mesh crumples and its own
+            # normal swings or flips, the reference's.
+            raw = raw + (self._m0c / _NORMAL_FLOOR)[..., None] * normals
+        Nc = _soft_unit(raw, self._m0c)
 
         # Step 4: axis-aligned folds, middle columns pushed out to keep horizontal threads.
         odd = self._odd_cols
@@ -675,7 +706,7 @@ class BucklingMesh:
         coef = self._along(self._blend, np.stack([alpha_p, hA, hB], axis=-1), -2)
         alpha, beta = coef[..., 0], coef[..., 1] * self._fA + coef[..., 2] * self._fB
 
-        Ns = _unit(self._grid_normals_raw(Ps), self._N0).reshape(*lead, NR * NC, 3)
+        Ns = _soft_unit(self._grid_normals_raw(Ps), self._m0).reshape(*lead, NR * NC, 3)
         Psf = Ps.reshape(*lead, NR * NC, 3)
         Dt = beta[..., None] * Ns
         Vout = Psf + alpha[..., None] * (Pd - Psf) + Dt  # step 5
@@ -683,7 +714,19 @@ class BucklingMesh:
         return BucklingModes(Vout.reshape(*lead, NR * NC, 3), Psf, Pd, Dt, Ns, alpha, beta, P)
 
     # Per-mesh constants of the evaluation (the rest is the topology's).
-    _STACKED = ("_N0c", "_L0_mid", "_d0_u", "_d0_v", "_depth", "_Lv0_patch", "_dA0", "_dB0", "_N0")
+    _STACKED = (
+        "_N0c",
+        "_m0c",
+        "_L0_mid",
+        "_d0_u",
+        "_d0_v",
+        "_depth",
+        "_Lv0_patch",
+        "_dA0",
+        "_dB0",
+        "_N0",
+        "_m0",
+    )
 
     def _topology(self):
         return (
@@ -717,10 +760,28 @@ class BucklingMesh:
             setattr(out, name, np.stack([getattr(m, name) for m in meshes]))
         return out
 
-    def evaluate_many(self, control_points: ArrayLike) -> NDArray[np.float64]:
+    @property
+    def rest_normals(self) -> NDArray[np.float64]:
+        """(nr, nc, 3) unit normals of the rest control mesh (outside of the fabric)."""
+        return self._N0c.copy()
+
+    def evaluate_many(
+        self, control_points: ArrayLike, normals: ArrayLike | None = None
+    ) -> NDArray[np.float64]:
         """Refined vertices (..., NV, 3) for control points (..., nr, nc, 3) in one pass:
         several poses of this mesh, or on a :meth:`stack` one set per stacked mesh (the
-        leading axis then has their number). The same numbers as :meth:`evaluate` each."""
+        leading axis then has their number). The same numbers as :meth:`evaluate` each.
+
+        ``normals``: optional (..., nr, nc, 3) unit reference normals of the posed control
+        mesh (e.g. :attr:`rest_normals` carried by the skinning). The normal along which
+        the white points fold (step 2) and the middle columns rise (step 4) is then the
+        control mesh's own plus the reference, so that it turns continuously with the
+        pose where the control mesh crumples (its own normal would flip there)."""
+        if normals is not None:
+            Nr = np.asarray(normals, dtype=np.float64)
+            if Nr.shape != np.shape(control_points) or not np.all(np.isfinite(Nr)):
+                raise ValueError(f"normals must be finite, shaped as control_points: {Nr.shape}")
+            normals = Nr
         P = np.array(control_points, dtype=np.float64)
         if P.ndim < 4 or P.shape[-3:] != (*self.control_shape, 3):
             raise ValueError(
@@ -729,7 +790,7 @@ class BucklingMesh:
             )
         if not np.all(np.isfinite(P)):
             raise ValueError("control_points must be finite")
-        return self._modes(P).V
+        return self._modes(P, normals).V
 
     def evaluate(self, control_points: ArrayLike) -> NDArray[np.float64]:
         """Refined buckling-mesh vertices for posed control points (Sec. 5.3, steps 1-6).
