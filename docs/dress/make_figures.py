@@ -62,8 +62,18 @@ def _dress(name, **options):
     return result.body, make(**options), make
 
 
+def all_poses(dr, body, path):
+    """Every pose of the mannequin, front (top row) and side (bottom row), one framing."""
+    box = np.array([[-95.0, 50.0, -60.0], [95.0, 200.0, 60.0]])
+    rows = [
+        _strip(dr, body, body.pose_names, box, size=(190, 250), view=v) for v in ("front", "side")
+    ]
+    save_png(path, np.concatenate(rows, axis=0))
+
+
 def main():
     body, dr, make = _dress("shirt")
+    all_poses(dr, body, HERE / "shirt_all_poses.png")
     whole = np.array([[-60.0, 60.0, -30.0], [60.0, 170.0, 40.0]])
     save_png(
         HERE / "shirt_poses.png",

@@ -64,11 +64,11 @@ pose (Sec. 6.2):
    ramp's reach plus 0.5 mm above the tangent plane of their nearest body vertex); each
    of those gets its exact local signed distance (closest point on the one-rings of its
    two nearest body vertices, angle-weighted pseudonormal sign: :class:`_PosedSurface`)
-   and moves out along the pseudonormal by the same smooth ramp (up to three rounds on
-   what moved); no vertex snaps to a closest point. A vertex caught in a crease narrower
-   than twice the clearance (a skirt's hem between thigh and calf in a deep squat)
-   cannot be the clearance away from both sides and may stay up to the clearance inside
-   one of them.
+   and moves out along the pseudonormal by the same smooth ramp (up to three rounds,
+   each on what the last moved); no vertex snaps to a closest point. A vertex caught in
+   a crease narrower than twice the clearance (a skirt's hem between thigh and calf in a
+   deep squat) cannot be the clearance away from both sides and may stay up to the
+   clearance inside one of them.
 6. *Exact pass* (``exact_pass``): the local sign of step 5 is exact on a closed manifold
    body that does not intersect itself. A posed body does intersect itself (the calf
    inside the thigh in a squat, the forearm in the upper arm at a bent elbow), and there
@@ -327,6 +327,8 @@ class Dressing:
             self._c_idx, self._c_w = self._blend_across_seams(int(seam_blend))
         V0 = self._evaluate(self._c_rest)
         S = self._attach_matrix(V0, 2.0 * weld_tol)
+        # The border vertices that follow another panel's border (not seam welds).
+        self._attached = np.zeros(self.n_vertices, bool) if S is None else S.diagonal() != 1.0
         if S is not None:
             S = (S @ S @ S).tocsr()  # chains: a sleeve back on a sleeve front on the torso
             self._weld = S if self._weld is None else (S @ self._weld).tocsr()
@@ -826,8 +828,25 @@ class Dressing:
 
     def _welded(self, D):
         """Displacements D (n,3) as the seams carry them: a welded or attached vertex
-        moves as the vertices it follows (so the garment stays closed)."""
-        return D if self._weld is None else self._weld @ D
+        moves as the vertices it follows, so the garment stays closed. What that leaves
+        an attached vertex short of its own push (an armhole vertex on the chord between
+        two torso vertices can be inside where they are not) is handed to the vertices it
+        follows, in proportion to its weights on them (0 where its own push is 0: the
+        result stays a continuous function of D)."""
+        if self._weld is None:
+            return D
+        W = self._weld @ D
+        n = np.sqrt(np.einsum("ij,ij->i", D, D))
+        rows = np.flatnonzero((n > 0.0) & self._attached)
+        if len(rows) == 0:
+            return W
+        u = D[rows] / n[rows, None]
+        short = np.maximum(n[rows] - np.einsum("ij,ij->i", W[rows], u), 0.0)
+        if not short.any():
+            return W
+        R = np.zeros_like(D)
+        R[rows] = short[:, None] * u
+        return self._weld @ (D + self._weld.T @ R)
 
     def _smooth_amount(self, amount):
         """The smooth envelope over each panel's grid of a push-out amount per vertex: the
