@@ -64,8 +64,10 @@ pose (Sec. 6.2):
    ramp's reach plus 0.5 mm above the tangent plane of their nearest body vertex); each
    of those gets its exact local signed distance (closest point on the one-rings of its
    two nearest body vertices, angle-weighted pseudonormal sign: :class:`_PosedSurface`)
-   and moves out along the pseudonormal by the same smooth ramp (up to three rounds,
-   each on what the last moved); no vertex snaps to a closest point. A vertex caught in
+   and moves out along the pseudonormal by the same smooth ramp, capped (up to three
+   rounds, each on what the last moved); no vertex snaps to a closest point. (The
+   pseudonormal still turns over where a vertex crosses the middle of a thin part, a
+   swinging hand passing through the shirt's side: the cap bounds that jump.) A vertex caught in
    a crease narrower than twice the clearance (a skirt's hem between thigh and calf in a
    deep squat) cannot be the clearance away from both sides and may stay up to the
    clearance inside one of them.
@@ -137,6 +139,10 @@ _NUMBER_OPTIONS = (
 # Step 2b: weight of the pull towards the skinned control points against one constraint
 # (small: where skinning would stretch the cloth, the cloth slides instead).
 _ANCHOR = 0.002
+# cm: the rest-space push-outs of steps 2b and 4 saturate smoothly at about this depth
+# (deeper "inside" in rest space is mostly inverse skinning's error; step 5 checks the
+# posed body itself).
+_PUSH_CAP = 1.5
 _SEAM_REACH = 3.0  # times the attach tolerance, for border vertices sewn to that panel
 
 log = logging.getLogger(__name__)
@@ -166,6 +172,12 @@ def _inv3_rows(T: NDArray) -> NDArray[np.float64]:
     out[2], out[5], out[8] = b * f - c * e, c * d - a * f, a * e - b * d
     out /= det
     return out
+
+
+def _capped(x: NDArray) -> NDArray[np.float64]:
+    """``_PUSH_CAP tanh(x / _PUSH_CAP)``: x for small pushes, at most the cap for deep
+    ones (smooth, 1-Lipschitz)."""
+    return _PUSH_CAP * np.tanh(x / _PUSH_CAP)
 
 
 def _ramp(d: NDArray, clearance: float, width: float) -> NDArray[np.float64]:
@@ -332,6 +344,10 @@ class Dressing:
         if S is not None:
             S = (S @ S @ S).tocsr()  # chains: a sleeve back on a sleeve front on the torso
             self._weld = S if self._weld is None else (S @ self._weld).tocsr()
+        sq = self._weld.multiply(self._weld) if self._weld is not None else None
+        self._attach_w2 = (
+            np.ones(self.n_vertices) if sq is None else np.asarray(sq.sum(axis=1)).ravel()
+        )
         V0 = self._evaluate(self._c_posed_rest)
         self.rest_points = V0
         self._v_grad = field.gradient(V0)
@@ -726,23 +742,25 @@ class Dressing:
             r = d * np.minimum(1.0, lim / np.maximum(ln, 1e-12))[:, None]
             X = self._k_lu.solve(inc @ r + anchor)
             q = np.einsum("nj,nji->ni", X - t, Linv)
-            X = X + np.einsum("nj,nji->ni", self._field_push(q), L)
+            X = X + np.einsum("nj,nji->ni", self._field_push(q, self._c_grad), L)
         return X
 
-    def _field_push(self, q):
+    def _field_push(self, q, G):
         """(n,3) rest-space displacements of rest-space points q: the smooth ramp of their
-        distance along the field's gradient there (0 outside the field's box, which
-        reaches beyond the body by more than the ramp's reach)."""
+        distance (at most about ``_PUSH_CAP``, :func:`_capped`) along the unit directions
+        G (n,3) (the field gradient at each point's rest place: fixed, so the push turns
+        continuously with the pose; the gradient at q switches across the medial axis of
+        the body, where inverse skinning takes armpit cloth with the arm raised); 0
+        outside the field's box, which reaches beyond the body by more than the ramp."""
         lo, hi = self.field.bounds
         out = np.zeros_like(q)
         inb = np.flatnonzero(np.all((q > lo) & (q < hi), axis=1))
         if len(inb) == 0:
             return out
-        qi = np.take(q, inb, axis=0)
-        r = _ramp(self.field.sample(qi), self.clearance, self._ramp_width)
-        act = np.flatnonzero(r > 0.0)
-        if len(act):
-            out[inb[act]] = r[act, None] * self.field.gradient(np.take(qi, act, axis=0))
+        r = _capped(
+            _ramp(self.field.sample(np.take(q, inb, axis=0)), self.clearance, self._ramp_width)
+        )
+        out[inb] = r[:, None] * np.take(G, inb, axis=0)
         return out
 
     def _transforms(self, k):
@@ -814,13 +832,13 @@ class Dressing:
         if len(near) == 0:
             return V, near
         amount = np.zeros(len(V))
-        amount[near] = _ramp(d[d < c + w], c, w)
+        amount[near] = _capped(_ramp(d[d < c + w], c, w))
         if self.smooth_push:
             amount = self._smooth_amount(amount)
         moved = np.flatnonzero(amount > 0.0)
         G = np.take(self._v_grad, moved, axis=0)
         qm = np.take(q, moved, axis=0) + amount[moved, None] * G
-        qm += self._field_push(qm)
+        qm += self._field_push(qm, G)
         D = np.zeros_like(V)
         Lm = np.take(L, moved, axis=0)
         D[moved] = np.einsum("nj,nji->ni", qm - np.take(q, moved, axis=0), Lm)
@@ -831,8 +849,9 @@ class Dressing:
         moves as the vertices it follows, so the garment stays closed. What that leaves
         an attached vertex short of its own push (an armhole vertex on the chord between
         two torso vertices can be inside where they are not) is handed to the vertices it
-        follows, in proportion to its weights on them (0 where its own push is 0: the
-        result stays a continuous function of D)."""
+        follows, in proportion to its weights on them and scaled by 1 / sum(w^2) so that
+        it gets all of it back (0 where its own push is 0: the result stays a continuous
+        function of D)."""
         if self._weld is None:
             return D
         W = self._weld @ D
@@ -845,7 +864,8 @@ class Dressing:
         if not short.any():
             return W
         R = np.zeros_like(D)
-        R[rows] = short[:, None] * u
+        # Scaled by 1 / sum(w^2) of the vertex's weights: through them it gets all of it.
+        R[rows] = (short / self._attach_w2[rows])[:, None] * u
         return self._weld @ (D + self._weld.T @ R)
 
     def _smooth_amount(self, amount):
@@ -931,7 +951,7 @@ class Dressing:
             overlaps = S.conflicts > 0
             ok = np.isfinite(d)
             push = np.zeros(len(idx))
-            push[ok] = _ramp(d[ok], c, w)
+            push[ok] = _capped(_ramp(d[ok], c, w))
             act = push > 0.0
             if not act.any():
                 break
