@@ -86,13 +86,13 @@ frame); ``docs/dress/shot_continuity.py`` measures it on a slerped animation wit
 
 Set-up cost: skin-weight transfer for control points and refined vertices (exact closest
 triangles, each part's garment from its own body triangles: ``BodyPart.skin_faces``).
-Per-pose cost (``benchmarks/bench_dress.py``; the shirt, 11,742 fold vertices, 2 cores):
-15-17 ms median. On the caller's thread: the buckling-mesh evaluation (3.8 ms alone,
-panels of one grid shape stacked), step 4 (one trilinear field lookup per refined
-vertex, the push-out of the few near the body), step 5's local distances for the
-vertices near the body. On a worker thread: the refined vertices' blended transforms and
-the posed body's k-d tree and normals beside the evaluation, then step 5's
-nearest-vertex query (pykdtree, without the GIL) beside step 4. A pose where the body
+Per-pose cost: ``benchmarks/bench_dress.py`` (figures in docs/dress/README.md). On the
+caller's thread: step 2b (four sparse solves and field lookups on the control points),
+the buckling-mesh evaluation (panels of one grid shape stacked), step 4 (one trilinear
+field lookup per refined vertex, the ramp for those near the body), step 5's local
+distances for the vertices near the body. On a worker thread: the refined vertices'
+blended transforms and the posed body's k-d tree and normals beside the evaluation,
+then step 5's nearest-vertex query (pykdtree, without the GIL) beside step 4. A pose where the body
 intersects itself near the garment adds step 6's winding numbers (about 70 ms).
 """
 
