@@ -143,6 +143,7 @@ _ANCHOR = 0.002
 # (deeper "inside" in rest space is mostly inverse skinning's error; step 5 checks the
 # posed body itself).
 _PUSH_CAP = 1.5
+_REQUERY_CM = 0.5  # step 4 moves beyond which step 5's screen asks the k-d tree again
 _SEAM_REACH = 3.0  # times the attach tolerance, for border vertices sewn to that panel
 
 log = logging.getLogger(__name__)
@@ -822,7 +823,8 @@ class Dressing:
         transform), pushed out along the field gradient at their rest place by the smooth
         :func:`_ramp` of their distance (its envelope over the panel grid with
         ``smooth_push``), then once more by the ramp of what is left, and mapped forward.
-        Returns the new V and the indices of the vertices it moved."""
+        Returns the new V and the indices of the vertices it moved by more than
+        ``_REQUERY_CM``."""
         c, w = self.clearance, self._ramp_width
         q = np.einsum("nj,nji->ni", V - t, Linv)
         lo, hi = self.field.bounds  # beyond the box (10 cm round the body) no push
@@ -842,7 +844,11 @@ class Dressing:
         D = np.zeros_like(V)
         Lm = np.take(L, moved, axis=0)
         D[moved] = np.einsum("nj,nji->ni", qm - np.take(q, moved, axis=0), Lm)
-        return V + self._welded(D), moved
+        D = self._welded(D)
+        # The vertices moved far enough for their nearest posed body vertex (step 5's
+        # screen) to be asked again; the others keep the one found before the move.
+        far = np.flatnonzero(np.einsum("ij,ij->i", D, D) > _REQUERY_CM**2)
+        return V + D, far
 
     def _welded(self, D):
         """Displacements D (n,3) as the seams carry them: a welded or attached vertex
@@ -960,7 +966,9 @@ class Dressing:
             D[idx[act]] = push[act, None] * N[act]
             D = self._welded(D)
             V += D
-            idx = np.flatnonzero(np.any(D != 0.0, axis=1))
+            # Asked again: what moved by more than half a millimetre. A vertex moved less
+            # was in the ramp's tail and is now where a second push would be below 0.4 mm.
+            idx = np.flatnonzero(np.einsum("ij,ij->i", D, D) > 0.05**2)
             nearest = None
         return V, overlaps
 
