@@ -28,8 +28,8 @@ import numpy as np
 
 def _inputs(name):
     from usdgarment._resources import resource_dir
-    from usdgarment.output import patterns_of
     from usdgarment.pipeline import run
+    from usdgarment.products import patterns_of
 
     result = run(resource_dir("examples") / name / f"{name}.usda")
     patterns, _ = patterns_of(result)
@@ -40,7 +40,7 @@ def bench_dress():
     import usdgarment  # noqa: F401
     from usdgarment._resources import resource_dir
     from usdgarment.dress import penetration
-    from usdgarment.output import dressing_of
+    from usdgarment.products import dressing_of
     from usdgarment.usd.write_garment import write_folds
 
     name = "shirt" if (resource_dir("examples") / "shirt" / "shirt.usda").exists() else "skirt"

@@ -103,7 +103,7 @@ def _body_points(field, V0, body):
 
 
 def _run(result, patterns, label):
-    from usdgarment.output import dressing_of
+    from usdgarment.products import dressing_of
 
     body = result.body
     t0 = time.perf_counter()
@@ -172,8 +172,8 @@ def _run(result, patterns, label):
 def bench_shot():
     import usdgarment  # noqa: F401
     from usdgarment.dress import penetration
-    from usdgarment.output import patterns_of
     from usdgarment.pipeline import run
+    from usdgarment.products import patterns_of
 
     path = _shot()
     t0 = time.perf_counter()

@@ -16,8 +16,8 @@ pytestmark = pytest.mark.skipif(not SKIRT.exists(), reason="skirt example not bu
 
 @pytest.fixture(scope="module")
 def dressed():
-    from usdgarment.output import dressing_of, patterns_of
     from usdgarment.pipeline import run
+    from usdgarment.products import dressing_of, patterns_of
 
     result = run(SKIRT)
     body = result.body
@@ -79,8 +79,8 @@ SHIRT = resource_dir("examples") / "shirt" / "shirt.usda"
 
 @pytest.fixture(scope="module")
 def shirt_made():
-    from usdgarment.output import patterns_of
     from usdgarment.pipeline import run
+    from usdgarment.products import patterns_of
 
     if not SHIRT.exists():
         pytest.skip("shirt example not built")
@@ -91,7 +91,7 @@ def shirt_made():
 
 @pytest.fixture(scope="module")
 def shirt(shirt_made):
-    from usdgarment.output import dressing_of
+    from usdgarment.products import dressing_of
 
     result, patterns = shirt_made
     return result.body, dressing_of(result, patterns, None)
@@ -228,7 +228,7 @@ def test_elbow_bend_buckles_the_sleeve_over_several_rows(shirt, shirt_made):
     """bend_spread spreads the elbow's bend along the sleeve: in elbows_bent far more of
     the sleeves goes into the diamond mode than with the nearest body point's weights
     alone (which turn the sleeve about one row), and the rest pose is unchanged."""
-    from usdgarment.output import dressing_of
+    from usdgarment.products import dressing_of
 
     body, dr = shirt
     result, patterns = shirt_made

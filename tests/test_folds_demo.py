@@ -4,8 +4,7 @@ import numpy as np
 import pytest
 from pxr import Usd, UsdGeom
 
-from usdgarment.folds import folds_demo
-from usdgarment.usd.folds_demo import write_folds_demo
+from usdgarment.usd.folds_demo import folds_demo, write_folds_demo
 from usdgarment.usd.validate import validate_stage
 
 NAMES = [

@@ -112,7 +112,7 @@ class Garment:
 
     def _patterns_and_packing(self):
         if self._patterns is None:
-            from usdgarment.output import patterns_of
+            from usdgarment.products import patterns_of
 
             self._patterns = patterns_of(self.result)
         return self._patterns
@@ -137,7 +137,7 @@ class Garment:
     def dressing(self):
         """The :class:`usdgarment.dress.Dressing` that poses the folds (made on first use)."""
         if self._dressing is None:
-            from usdgarment.output import dressing_of
+            from usdgarment.products import dressing_of
 
             patterns, _ = self._patterns_and_packing()
             self._dressing = dressing_of(self.result, patterns, self.fabric, **self.folds)
@@ -212,7 +212,7 @@ def make_garment(scene: Scene | str | Path, sketch: str | None = None, **options
     >>> g.panels                                          # doctest: +SKIP
     ['left_front', 'right_front']
     """
-    from usdgarment.output import check_folds, check_patterns
+    from usdgarment.products import check_folds, check_patterns
 
     folds, patterns, rest = _split_options(options)
     check_folds(folds)

@@ -165,8 +165,8 @@ def load_garment(path: Path, *, progress: Progress | None = None) -> ApprovedGar
         longer the one the garment was fitted to.
     """
     from usdgarment.body import cached_distance_field
-    from usdgarment.output import body_fingerprint
     from usdgarment.pipeline import cache_dir
+    from usdgarment.products import body_fingerprint
     from usdgarment.usd import open_stage, read_body
     from usdgarment.usd.dressing import changed_code, read_dressing, read_dressing_info
 
@@ -223,8 +223,8 @@ def garment_of_input(
 ) -> ApprovedGarment:
     """Run sketch, develop and flatten on a raw input stage and set up its Dressing, as
     ``process`` does (what ``bake INPUT`` poses)."""
-    from usdgarment.output import check_folds, dressing_of, patterns_of, settings_of
     from usdgarment.pipeline import run
+    from usdgarment.products import check_folds, dressing_of, patterns_of, settings_of
 
     progress = progress or Progress(quiet=True)
     folds = dict(folds or {})

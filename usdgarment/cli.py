@@ -285,7 +285,7 @@ def _folds_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def _folds_options(args: argparse.Namespace) -> dict:
-    from usdgarment.output import FOLDS_OPTIONS
+    from usdgarment.products import FOLDS_OPTIONS
 
     return {name: getattr(args, name) for name in FOLDS_OPTIONS if getattr(args, name) is not None}
 
@@ -346,7 +346,7 @@ def _run(args: argparse.Namespace) -> int:
         progress.say(f"wrote {args.output}")
         return 0
     if args.command == "folds-demo":
-        from usdgarment.folds import folds_demo
+        from usdgarment.usd.folds_demo import folds_demo
 
         for path in folds_demo(args.output):
             if not args.quiet:

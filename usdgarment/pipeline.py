@@ -8,13 +8,11 @@ the end, so bad input (exit 2) or an internal error never leaves a partial OUTDI
 """
 
 import dataclasses
-import json
 import logging
 import os
 import shutil
 import tempfile
 from collections.abc import Mapping
-from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -22,7 +20,7 @@ from numpy.typing import NDArray
 
 from usdgarment._files import make_shareable
 from usdgarment._resources import resource_dir
-from usdgarment.body import Body, DistanceField, body_frame, cached_distance_field, grade_points
+from usdgarment.body import Body, body_frame, cached_distance_field, grade_points
 from usdgarment.develop import approximate_with_history
 from usdgarment.dress import body_parts
 from usdgarment.errors import InputError
@@ -31,6 +29,7 @@ from usdgarment.flatten import true_size as make_true_size
 from usdgarment.folds import fabric as fabric_of
 from usdgarment.metrics import l2_shear, l2_stretch
 from usdgarment.progress import Progress
+from usdgarment.result import PanelResult, Result, format_table
 from usdgarment.scene import Scene
 from usdgarment.sketch import GarmentMesh, Sketch, sketch_garment
 
@@ -42,37 +41,6 @@ DEFAULT_EXAMPLE = "skirt"
 def default_input() -> Path:
     """The bundled skirt example (``examples/skirt/skirt.usda``)."""
     return resource_dir("examples") / DEFAULT_EXAMPLE / f"{DEFAULT_EXAMPLE}.usda"
-
-
-@dataclass
-class PanelResult:
-    """One panel after flattening: its pattern (``UV``, cm) and Table 1's distortion
-    figures (L2 stretch and shear of its seam-true ABF++ unfolding)."""
-
-    name: str
-    UV: NDArray[np.float64]
-    stretch: float
-    shear: float
-
-
-@dataclass
-class Result:
-    """What ``run`` computes before anything is written."""
-
-    input: Path
-    body: Body
-    sketch: Sketch
-    field: DistanceField
-    rough: GarmentMesh
-    garment: GarmentMesh
-    history: list[dict]
-    before: list[PanelResult]
-    after: list[PanelResult]
-    grains: list[NDArray[np.float64]]
-    body_parts: list[str]
-    parts: tuple = ()
-    timings: dict[str, float] = field(default_factory=dict)
-    graded_onto: str = ""  # the ``body`` stage the sketch was graded onto ("" for none)
 
 
 def _sewn(garment: GarmentMesh, panel) -> NDArray[np.int64]:
@@ -330,11 +298,11 @@ def process(
 ) -> dict:
     """Run the whole job and write OUTDIR (see README); return the report.
 
-    ``folds``: options of the posed folds (``usdgarment.output.FOLDS_OPTIONS``);
-    ``patterns``: options of the pattern files (``usdgarment.output.PATTERN_OPTIONS``);
+    ``folds``: options of the posed folds (``usdgarment.products.FOLDS_OPTIONS``);
+    ``patterns``: options of the pattern files (``usdgarment.products.PATTERN_OPTIONS``);
     both checked before any work. ``joint_map``, ``body``: as for :func:`compute`.
     """
-    from usdgarment.output import check_folds, check_patterns
+    from usdgarment.products import check_folds, check_patterns
 
     folds = dict(folds or {})
     check_folds(folds)
@@ -374,8 +342,9 @@ def write_result(
     it, moved into place at the end (never a partial OUTDIR); return the report.
 
     ``folds`` and ``patterns``: the options of ``process`` (``FOLDS_OPTIONS``,
-    ``PATTERN_OPTIONS`` of ``usdgarment.output``)."""
-    from usdgarment.output import check_folds, check_patterns, write_outputs
+    ``PATTERN_OPTIONS`` of ``usdgarment.products``)."""
+    from usdgarment.output import write_outputs
+    from usdgarment.products import check_folds, check_patterns
 
     folds = dict(folds or {})
     check_folds(folds)
@@ -401,22 +370,3 @@ def write_result(
             progress.say(line)
         progress.say(f"wrote {outdir}")
     return report
-
-
-def format_table(report: dict) -> str:
-    """The panel rows of ``report`` as the paper's Table 1, one line per panel."""
-    rows = [
-        f"{'panel':24s} {'faces':>6s} {'stretch before':>15s} {'shear before':>13s} "
-        f"{'stretch after':>14s} {'shear after':>12s}"
-    ]
-    for p in report["panels"]:
-        rows.append(
-            f"{p['name']:24s} {p['faces']:6d} {p['stretch_before']:15.6f} "
-            f"{p['shear_before']:13.3e} {p['stretch_after']:14.6f} {p['shear_after']:12.3e}"
-        )
-    return "\n".join(rows)
-
-
-def write_report(path: Path, report: dict) -> None:
-    """report.json, sorted keys, fixed float formatting by json."""
-    path.write_text(json.dumps(report, indent=1, sort_keys=True) + "\n")

@@ -17,8 +17,8 @@ sys.path.insert(0, str(HERE.parents[1] / "benchmarks"))
 from bench_dress import _inputs  # noqa: E402
 
 from usdgarment.body.skinning import linear_blend_skin  # noqa: E402
-from usdgarment.output import dressing_of  # noqa: E402
 from usdgarment.preview import render, save_png  # noqa: E402
+from usdgarment.products import dressing_of  # noqa: E402
 
 SKIN, CLOTH = (0.85, 0.74, 0.62), (0.35, 0.55, 0.9)
 

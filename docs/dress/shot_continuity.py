@@ -58,8 +58,8 @@ def dense_rig(between: int, out: Path) -> Path:
 def inputs(example: str):
     """The pipeline's result and patterns for an example."""
     from usdgarment._resources import resource_dir
-    from usdgarment.output import patterns_of
     from usdgarment.pipeline import run
+    from usdgarment.products import patterns_of
 
     result = run(resource_dir("examples") / example / f"{example}.usda")
     return result, patterns_of(result)[0]

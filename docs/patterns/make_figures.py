@@ -16,10 +16,10 @@ import tempfile
 from pathlib import Path
 
 from usdgarment._resources import resource_dir
-from usdgarment.output import patterns_of
 from usdgarment.patterns import make_pieces, write_pdf
 from usdgarment.patterns.pdf import MARGIN, nested_layout
 from usdgarment.pipeline import run
+from usdgarment.products import patterns_of
 from usdgarment.progress import Progress
 
 HERE = Path(__file__).resolve().parent

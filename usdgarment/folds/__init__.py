@@ -7,12 +7,10 @@
 - :class:`BucklingMesh`: precomputed refinement of a control mesh of 9-point buckling
   patches, ``evaluate(control_points)`` per pose (Sec. 5.3, steps 1-6);
 - :func:`cylinder`: the ideal buckled fabric tube (Fig. 6, Fig. 9);
-- :func:`folds_demo`: the demo cylinders as USD layers and PNGs.
 """
 
 from usdgarment.folds.buckling_mesh import BucklingMesh, BucklingModes
 from usdgarment.folds.cylinder import cylinder
-from usdgarment.folds.demo import folds_demo
 from usdgarment.folds.diamond import diamond_count, diamond_size, fabric_lambda
 from usdgarment.folds.fabrics import (
     DEFAULT_FABRIC,
@@ -34,7 +32,6 @@ __all__ = [
     "fabric",
     "fabric_lambda",
     "fabric_names",
-    "folds_demo",
     "load_fabrics",
     "register_fabric",
 ]

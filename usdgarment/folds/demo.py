@@ -1,9 +1,8 @@
 """Demo fabric cylinders of the buckling mesh, after the paper's Fig. 6 and Fig. 9.
 
-``folds_demo(outdir)`` writes, for each demo, a USD layer (``<name>.usda``, through
-:func:`usdgarment.usd.folds_demo.write_folds_demo`) and a PNG (``<name>.png``,
-:func:`usdgarment.preview.render`), seen from the front, turned 25 degrees about the axis
-and 20 degrees from above so that the folds' relief and the tube's section show:
+:func:`demo_meshes` makes them as arrays (``usdgarment.usd.folds_demo.folds_demo`` writes
+each as a USD layer and a PNG), seen from the front, turned 25 degrees about the axis and
+20 degrees from above so that the folds' relief and the tube's section show:
 
 - ``fig6_diamond``: axial compression, diamond buckling (Fig. 6 left and middle);
 - ``fig6_twist``: one end twisted, parallel oblique folds (Fig. 6 right);
@@ -21,21 +20,20 @@ from __future__ import annotations
 
 import logging
 import math
-from pathlib import Path
 
 import numpy as np
 
 from usdgarment.folds.cylinder import _cylinder_layout, _tube_points, cylinder
 from usdgarment.folds.fabrics import fabric
 
-__all__ = ["folds_demo"]
+__all__ = ["COLOUR", "demo_meshes"]
 
 log = logging.getLogger(__name__)
 
 _RADIUS = 6.0  # cm, a forearm
 _HEIGHT = 24.0
 _FABRIC = "linen"
-_COLOUR = (0.78, 0.80, 0.92)
+COLOUR = (0.78, 0.80, 0.92)  # the demos' colour (linear RGB)
 _BEND_STAGES = (0.0, 15.0, 30.0, 45.0, 60.0, 75.0, 90.0)
 
 
@@ -63,22 +61,14 @@ def _bent_controls(rest: np.ndarray, radius: float, height: float, bend_deg: flo
     return np.stack([rho - d * np.cos(th), d * np.sin(th), z], axis=-1)
 
 
-def folds_demo(outdir: str | Path) -> list[Path]:
-    """Write the demo cylinders of Fig. 6 and Fig. 9 as USD layers and PNGs.
+def demo_meshes() -> list[tuple[str, np.ndarray, np.ndarray, tuple]]:
+    """The demo cylinders as arrays, in the order of the module docstring.
 
-    Parameters
-    ----------
-    outdir : folder to write into (created if missing).
-
-    Returns
-    -------
-    The paths written (``.usda`` and ``.png``, in pairs), sorted by demo.
+    Returns one ``(name, points, faces, picture)`` per demo: ``points`` (n,3) cm, or
+    (T,n,3) for the time-sampled bending; ``faces`` (m,3); ``picture`` the arguments of
+    its preview, ``(meshes, view, size)`` for :func:`usdgarment.preview.render` (the tube
+    turned so that its folds show).
     """
-    from usdgarment.preview import render, save_png
-    from usdgarment.usd.folds_demo import write_folds_demo
-
-    outdir = Path(outdir)
-    outdir.mkdir(parents=True, exist_ok=True)
     lam = fabric(_FABRIC).lam
     R, H = _RADIUS, _HEIGHT
     demos = {
@@ -88,33 +78,22 @@ def folds_demo(outdir: str | Path) -> list[Path]:
         "fig9_diamond_twist": (dict(compression=0.3, twist_deg=120.0), "front"),
         "fig9_axis_twist": (dict(axis_folds=0.3, twist_deg=90.0), "front"),
     }
-    written: list[Path] = []
+    out = []
     for name, (kw, view) in demos.items():
         V, F = cylinder(R, H, lam, **kw)
-        written.append(write_folds_demo(outdir / f"{name}.usda", [(name, V, F)], colors=[_COLOUR]))
         size = (420, 420) if view == "top" else (420, 560)
         shown = V if view == "top" else _oblique(V)
-        img = render([(shown, F, _COLOUR)], view="top" if view == "top" else "front", size=size)
-        png = outdir / f"{name}.png"
-        save_png(png, img)
-        written.append(png)
+        out.append((name, V, F, ([(shown, F, COLOUR)], "top" if view == "top" else "front", size)))
         log.info("folds demo %s: %d vertices", name, len(V))
 
     mesh, _, _, phi, y = _cylinder_layout(R, H, lam, 6)
     rest = _tube_points(np.full_like(y, R), y, np.zeros_like(y), phi)
     frames = np.stack([mesh.evaluate(_bent_controls(rest, R, H, b)) for b in _BEND_STAGES])
-    written.append(
-        write_folds_demo(
-            outdir / "fig9_bending.usda", [("fig9_bending", frames, mesh.faces)], colors=[_COLOUR]
-        )
-    )
     shown = [0, 3, 6]
     meshes = [
         # turned so that the compressed inner side (+X) faces the viewer
-        (_oblique(frames[k], -35.0, 15.0) + np.array([i * 4.4 * R, 0.0, 0.0]), mesh.faces, _COLOUR)
+        (_oblique(frames[k], -35.0, 15.0) + np.array([i * 4.4 * R, 0.0, 0.0]), mesh.faces, COLOUR)
         for i, k in enumerate(shown)
     ]
-    png = outdir / "fig9_bending.png"
-    save_png(png, render(meshes, view="front", size=(840, 480)))
-    written.append(png)
-    return written
+    out.append(("fig9_bending", frames, mesh.faces, (meshes, "front", (840, 480))))
+    return out

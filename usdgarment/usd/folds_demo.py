@@ -15,7 +15,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 from pxr import Gf, Kind, Sdf, Usd, UsdGeom, Vt
 
-__all__ = ["write_folds_demo"]
+__all__ = ["folds_demo", "write_folds_demo"]
 
 
 def _extent(V: np.ndarray) -> Vt.Vec3fArray:
@@ -90,3 +90,25 @@ def write_folds_demo(
     path.parent.mkdir(parents=True, exist_ok=True)
     stage.GetRootLayer().Export(str(path))
     return path
+
+
+def folds_demo(outdir: str | Path) -> list[Path]:
+    """Write the demo cylinders of Fig. 6 and Fig. 9 (``usdgarment.folds.demo``) as USD
+    layers and PNGs into ``outdir`` (created if missing).
+
+    Returns the paths written (``.usda`` and ``.png``, in pairs), in the order of the demos.
+    """
+    from usdgarment.folds.demo import COLOUR, demo_meshes
+    from usdgarment.preview import render, save_png
+
+    outdir = Path(outdir)
+    outdir.mkdir(parents=True, exist_ok=True)
+    written: list[Path] = []
+    for name, points, faces, (meshes, view, size) in demo_meshes():
+        written.append(
+            write_folds_demo(outdir / f"{name}.usda", [(name, points, faces)], colors=[COLOUR])
+        )
+        png = outdir / f"{name}.png"
+        save_png(png, render(meshes, view=view, size=size))
+        written.append(png)
+    return written
