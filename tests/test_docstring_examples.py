@@ -9,6 +9,7 @@ MODULES = [
     "usdgarment.folds.diamond",
     "usdgarment.body.body",
     "usdgarment.sketch.strokes",
+    "usdgarment.metrics",
 ]
 
 

@@ -23,7 +23,15 @@ Public functions: ``l2_stretch``, ``linf_stretch``, ``l2_shear``, ``angle_error`
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["angle_error", "distortion", "flipped", "l2_shear", "l2_stretch", "linf_stretch"]
+__all__ = [
+    "angle_error",
+    "corner_angles",
+    "distortion",
+    "flipped",
+    "l2_shear",
+    "l2_stretch",
+    "linf_stretch",
+]
 
 
 def _check_faces(F: ArrayLike, n: int | None) -> NDArray[np.int64]:
@@ -161,8 +169,18 @@ def l2_shear(V: ArrayLike, F: ArrayLike, UV: ArrayLike) -> float:
     return float(np.sum(A3[w] * shear) / np.sum(A3[w]))
 
 
-def _corner_angles(P: NDArray[np.float64], F: NDArray[np.int64]) -> NDArray[np.float64]:
-    """(m,3) interior angle at each corner, radians (0 at a degenerate corner)."""
+def corner_angles(P: NDArray[np.float64], F: NDArray[np.int64]) -> NDArray[np.float64]:
+    """(m,3) interior angle at each corner of the triangles ``F`` over the points ``P``
+    ((n,2) or (n,3)), radians (0 at a degenerate corner); row ``i``, column ``k`` is the
+    angle at vertex ``F[i, k]``.
+
+    Example
+    -------
+    >>> import numpy as np
+    >>> A = corner_angles(np.array([[0.0, 0], [1, 0], [0, 1]]), np.array([[0, 1, 2]]))
+    >>> np.round(np.degrees(A), 6).tolist()
+    [[90.0, 45.0, 45.0]]
+    """
     out = np.empty(F.shape, dtype=np.float64)
     for k in range(3):
         u = P[F[:, (k + 1) % 3]] - P[F[:, k]]
@@ -183,7 +201,7 @@ def angle_error(V: ArrayLike, F: ArrayLike, UV: ArrayLike, *, degrees: bool = Fa
     shape of its image; count flips with ``flipped``.
     """
     V, F, UV = _inputs(V, F, UV)
-    err = float(np.mean(np.abs(_corner_angles(UV, F) - _corner_angles(V, F))))
+    err = float(np.mean(np.abs(corner_angles(UV, F) - corner_angles(V, F))))
     return float(np.degrees(err)) if degrees else err
 
 

@@ -4,7 +4,7 @@ import numpy as np
 import scipy.sparse as sp
 from numpy.typing import ArrayLike, NDArray
 
-from usdgarment.metrics import _corner_angles as _metric_corner_angles
+from usdgarment.metrics import corner_angles as _metric_corner_angles
 
 
 def check_panel(V: ArrayLike, F: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
