@@ -105,12 +105,14 @@ class Outline:
 
 
 # Developable-approximation iterations authored on each example (garment:iterations), with
-# some margin over the fewest at which every panel meets issue 4's targets (L2 stretch <=
-# 1.0015 and (L2 - 1) at least 3x smaller; docs/develop/), measured on the mirror-symmetric
-# garments (sketch/mirror.py): the shirt's nearly developable front is 2.8x at 30, 3.1x at
-# 35, 3.5x at 40; the skirt's front 3.0x at 15, 3.2x at 20, 3.4x at 25; the miniskirt's
-# front 3.0x at 15, 4.0x at 25. The dartless skirt's back (3.2x) and the pant leg (3.1x)
-# are best at 15 and get worse with more; so does the longsleeve (not in Table 1).
+# margin over issue 4's targets (L2 stretch <= 1.0015 and (L2 - 1) at least 3x smaller;
+# docs/develop/): every panel of the Table 1 examples reaches 3.3x (tests with margin for
+# another CPU). Gains of the nearly developable panels depend strongly on the mesh (the
+# mini skirt's front went from x1.4 to x7.6 across equivalent contour spacings), so they
+# are measured on the garments as sketched now (Triangle's input on a 1e-4 cm grid, the
+# same on every machine): skirt front/back x9.5/x5.3 at 20, dartless skirt x7.0/x3.4 at
+# 15, mini skirt x7.6/x15.0 at 25, shirt x4.8 (a sleeve's back) or more at 40, pant leg
+# x4.1 at 15 with 5 cm of ease (4 cm: at most x2.7, held back by the body).
 ITERATIONS = {"shirt": 40, "skirt": 20, "miniskirt": 25}
 DEFAULT_ITERATIONS = 15
 
@@ -427,7 +429,7 @@ def build_strokes(name, o):
     if name == "bra":
         return bra_strokes(o)
     if name == "pantleg":
-        return pantleg_strokes(o)
+        return pantleg_strokes(o, ease=5.0)
     if name == "longsleeve":
         return longsleeve_strokes(o)
     if name == "trouserleg":
@@ -449,7 +451,8 @@ def write_stage(name, strokes, wrap, edge):
     write_sketch(
         stage,
         f"/Sketches/{name}",
-        [(n, k, s, np.asarray(P, float), pin) for n, k, s, P, pin in strokes],
+        # on a 1e-3 cm grid: float noise (float32, metres) rounds back to the same points
+        [(n, k, s, np.round(np.asarray(P, float), 3), pin) for n, k, s, P, pin in strokes],
         body="/Mannequin",
         wrap=wrap,
         edge_length_cm=edge,

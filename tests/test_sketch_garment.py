@@ -282,3 +282,36 @@ def test_jittered_sketches_stay_valid(body, seed):
     assert all(disk_report(g, p)[0] for p in range(2))
     assert body[1].sample(g.V).min() >= 0.5 - 0.05
     assert _dihedral(g.V, g.F).max() < 75.0
+
+
+def _shifted(dx, edge=2.5):
+    sk = skirt(darts=False, edge=edge)
+    moved = tuple(Stroke(s.prim, s.kind, s.side, s.points + [dx, 0.0], s.pin) for s in sk.strokes)
+    return Sketch("/S", "test.usda", "S", moved, edge_length=edge, offset=OFFSET)
+
+
+def test_off_centre_skirt_takes_its_seamed_sides_as_silhouettes(body):
+    """Drawn 5 cm off centre, one side line lies 3 cm over the hips (a boundary line by
+    the classification alone); the side seam along it makes it a silhouette and the skirt
+    is made, out of the body."""
+    c, field = body
+    from usdgarment.sketch import body_view, chain_contour, classify_contour
+
+    sk = _shifted(-5.0)
+    pieces = chain_contour(sk)
+    view = body_view(field, [-40.0, 40.0], [40.0, 120.0])
+    names = [sk.strokes[p.stroke].prim for p in pieces]
+    assert not classify_contour(pieces, view)[names.index("/S/side_left")]
+    g = sketch_garment(sk, field)
+    assert g.panel_names == ("front", "back")
+    assert float(field.sample(g.V).min()) > OFFSET - 0.1
+    assert {s.name for s in g.seams} >= {"seam_left", "seam_right"}
+
+
+def test_side_deep_inside_the_body_names_the_contour_stroke(body):
+    """Deeper than a few cm inside the outline: refused, naming the contour stroke (not
+    the seam), how deep it lies inside the silhouette, and that it must lie outside."""
+    e = _raises(_shifted(-9.0), body[1], "/S/side_left", "inside the body's silhouette")
+    assert "must lie outside" in e.message and "/S/seam_left" in e.message
+    depth = float(e.message.split("up to ")[1].split(" cm")[0])
+    assert 4.0 < depth < 12.0

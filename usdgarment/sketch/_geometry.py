@@ -4,6 +4,16 @@ import numpy as np
 import scipy.sparse as sp
 from numpy.typing import NDArray
 
+#: Grid in cm to which the points that drive the sketch's discrete decisions are rounded
+#: (strokes, Triangle's input): float noise far below it (another CPU, a unit conversion,
+#: float32 storage) leaves them bit for bit the same.
+QUANTUM = 1e-4
+
+
+def quantise(P: NDArray, quantum: float = QUANTUM) -> NDArray[np.float64]:
+    """P (any shape, cm) rounded to the nearest multiple of ``quantum`` cm."""
+    return np.round(np.asarray(P, dtype=np.float64) / quantum) * quantum
+
 
 def _arc_length(P: NDArray) -> NDArray[np.float64]:
     """Cumulative arc length (k,) of the polyline P (k,d), starting at 0."""

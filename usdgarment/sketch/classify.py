@@ -11,6 +11,7 @@ is a boundary line when more than ``threshold`` of its arc length, leaving out
 
 import numpy as np
 from numpy.typing import NDArray
+from scipy.ndimage import distance_transform_edt
 
 from usdgarment.sketch._geometry import _resample
 from usdgarment.sketch.body_view import BodyView
@@ -44,3 +45,15 @@ def classify_contour(
         frac = float(np.sum(w * view.covers(mid)) / max(np.sum(w), 1e-12))
         out[k] = frac <= threshold
     return out
+
+
+def inside_depth(P2: NDArray, view: BodyView) -> NDArray[np.float64]:
+    """(k,) how far in cm each view-plane point P2 (k,2) lies inside the body's outline in
+    the front view (0 outside it): the distance from its grid cell to the nearest cell the
+    body does not cover, to the grid's spacing."""
+    depth = distance_transform_edt(view.over) * view.h
+    P2 = np.asarray(P2, float)
+    ny, nx = view.over.shape
+    i = np.clip(np.rint((P2[:, 0] - view.x0) / view.h).astype(np.int64), 0, nx - 1)
+    j = np.clip(np.rint((P2[:, 1] - view.y0) / view.h).astype(np.int64), 0, ny - 1)
+    return np.where(view.covers(P2), depth[j, i], 0.0)

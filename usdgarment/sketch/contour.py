@@ -12,7 +12,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from usdgarment.errors import InputError
-from usdgarment.sketch._geometry import _self_crossings, _signed_area
+from usdgarment.sketch._geometry import _self_crossings, _signed_area, quantise
 from usdgarment.sketch.strokes import Sketch, Stroke
 
 
@@ -133,6 +133,7 @@ def _stroke_points(sketch: Sketch, stroke: Stroke) -> NDArray[np.float64]:
         )
     if not np.isfinite(P).all():
         raise InputError("the stroke has non-finite points", file=sketch.file, prim=stroke.prim)
+    P = quantise(P)  # float noise far below the grid changes nothing downstream
     keep = np.concatenate([[True], np.linalg.norm(np.diff(P, axis=0), axis=1) > 1e-6])
     P = P[keep]
     if len(P) < 2:

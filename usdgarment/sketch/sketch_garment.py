@@ -6,17 +6,23 @@ reviewed in Sec. 3 of the paper, plus the seams and darts of Sec. 3):
 1. Chain the contour strokes into one closed loop (``chain_contour``) and sample the body's
    front view and its medial surface P (``body_view``).
 2. Classify each contour stroke (``classify_contour``): *boundary* lines cross the body in
-   the view, *silhouette* lines do not. Silhouette lines lie in P (height 0); their
+   the view, *silhouette* lines do not; a contour stroke with a seam stroke along it is
+   a silhouette (a side seam) even when it lies a little inside the body's outline (a
+   skirt drawn off centre, a tight one). Silhouette lines lie in P (height 0); their
    distance to the body is measured in P. Boundary lines keep a distance to the body that
    interpolates (linearly in arc length) the distances at their two end points measured
    in P (at least the garment offset).
 3. Triangulate the region inside the loop with Triangle (``triangulate_region``), once
    for the front and once for the back, each side's seam and dart strokes inserted as
-   constrained segments; both share the contour vertices exactly. The contour is resampled at
-   the target edge length measured along its 3D curve, and a second refinement pass
-   shrinks the 2D triangles by their 3D/2D area ratio, so 3D triangles come out near the
-   target edge length (the surface is steep near the silhouettes) and the face count
-   follows the garment's 3D area (Table 1).
+   constrained segments; both share the contour vertices exactly. Each contour piece gets
+   one vertex per target edge length of its 3D curve, spaced along it as on a round
+   section (``_spacing``: finer where a boundary line wraps round to a silhouette), and
+   a second refinement pass shrinks the 2D triangles by their 3D/2D area ratio, so 3D
+   triangles come out near the target edge length (the surface is steep near the
+   silhouettes) and the face count follows the garment's 3D area (Table 1). Triangle's
+   input points are functions of the strokes alone, rounded to ``QUANTUM`` (1e-4 cm):
+   float noise in the body or the strokes (another CPU, a unit conversion) leaves them bit
+   for bit the same, and so the triangulation.
 4. Propagate the distance to the body from the contour over the region (the fixed point of
    the smoothing mask, solved as a harmonic function with cotangent weights), place the
    front and back surfaces at that distance along the view ray (``height_field``), fill
@@ -76,9 +82,10 @@ from usdgarment.sketch._geometry import (
     _segments_cross,
     _self_crossings,
     _signed_area,
+    quantise,
 )
 from usdgarment.sketch.body_view import BodyView, body_view
-from usdgarment.sketch.classify import classify_contour
+from usdgarment.sketch.classify import classify_contour, inside_depth
 from usdgarment.sketch.contour import _stroke_points, chain_contour
 from usdgarment.sketch.garment_mesh import GarmentMesh, Seam, disk_report
 from usdgarment.sketch.height_field import height_field
@@ -202,6 +209,8 @@ def sketch_garment(
             prim=sketch.prim,
         )
     sil = classify_contour(pieces, view)
+    if both:
+        sil = _side_seams_make_silhouettes(sketch, pieces, sil, lines, view, 2.0 * join_tolerance)
     logger.debug(
         "%s: silhouette strokes %s",
         sketch.prim,
@@ -282,7 +291,7 @@ def _pslg(loop, loop_piece, pieces, interior):
         base += len(Q)
         segs.append(np.column_stack([ids[:-1], ids[1:]]))
         marks.append(np.full(len(ids) - 1, _MARK + i))
-    return np.concatenate(verts), np.concatenate(segs), np.concatenate(marks)
+    return quantise(np.concatenate(verts)), np.concatenate(segs), np.concatenate(marks)
 
 
 # ----------------------------------------------------------------------------- contour
@@ -291,12 +300,18 @@ def _pslg(loop, loop_piece, pieces, interior):
 def _resample_contour(pieces, sil, view: BodyView, field, offset, L, both):
     """Loop vertices (n,2), their target distance d (n,) and piece index (n,).
 
-    Each piece is resampled at about L along its 3D curve (front and back, the longer of
-    the two) so that the boundary is fine where the surface is steep.
+    Each piece gets about one vertex per L of its 3D curve (front and back, the longer of
+    the two; L/2 along silhouettes, where the surface is steep). Only that count depends
+    on the body; where the vertices go along the piece is a function of the strokes alone
+    (``_spacing``), so that float noise in the body's distance field (another CPU, a unit
+    conversion) leaves Triangle's input bit for bit the same: the 3D curve of a boundary
+    line that grazes the body (a hem over the gap between the legs) moves by a large
+    fraction of a centimetre for a change of the field in its sixth decimal.
     """
     out_p, out_d, out_k = [], [], []
     for k, piece in enumerate(pieces):
         Q = _resample(piece.points, 0.25)
+        s2 = _arc_length(Q)
         d = _contour_distance(Q, bool(sil[k]), view, field, offset)
         zm = view.medial(Q)
         if sil[k]:
@@ -309,16 +324,49 @@ def _resample_contour(pieces, sil, view: BodyView, field, offset, L, both):
                 Z.append(zm + (h if side == "front" else -h))
         inc = np.zeros(len(Q) - 1)
         for z in Z:
-            P3 = np.column_stack([Q, z])
+            P3 = np.column_stack([Q, _median3(z)])
             inc = np.maximum(inc, np.linalg.norm(np.diff(P3, axis=0), axis=1))
-        s3 = np.concatenate([[0.0], np.cumsum(inc)])
+        s3 = float(np.sum(inc))
         step = L * (0.5 if sil[k] else 1.0)  # finer along silhouettes, where the surface is steep
-        n = max(1, int(np.ceil(s3[-1] / step - 0.3)))
-        t = np.linspace(0.0, s3[-1], n + 1)[:-1]
-        out_p.append(_resample_at(Q, s3, t))
-        out_d.append(np.interp(t, s3, d))
+        n = max(1, int(np.ceil(s3 / step - 0.3)))
+        ends = (bool(sil[k - 1]), bool(sil[(k + 1) % len(pieces)]))
+        u = _spacing(n, ends if not sil[k] else (False, False))
+        t = quantise(s2[-1] * u)
+        out_p.append(quantise(_resample_at(Q, s2, t)))
+        out_d.append(np.interp(t, s2, d))
         out_k.append(np.full(len(t), k))
     return np.concatenate(out_p), np.concatenate(out_d), np.concatenate(out_k)
+
+
+def _median3(z):
+    """z with every inner value replaced by the median of it and its two neighbours (a
+    single grazing sample does not lengthen the curve)."""
+    if len(z) < 3:
+        return z
+    out = z.copy()
+    out[1:-1] = np.median(np.stack([z[:-2], z[1:-1], z[2:]]), axis=0)
+    return out
+
+
+def _spacing(n: int, ends: tuple[bool, bool]) -> NDArray[np.float64]:
+    """Parameters (n,) in [0, 1) of n vertices along a contour piece (the last one, 1, is
+    the next piece's first vertex).
+
+    A boundary line that meets a silhouette wraps round the body there: its 3D curve is
+    steep near that end, like a circle's near the end of its diameter. Its vertices are
+    spaced uniformly in the angle of a circle whose diameter is the piece (``ends``: which
+    ends meet a silhouette; a quarter circle when one end does), so that the 3D edges along
+    a round section come out even; other pieces are spaced uniformly. A function of n and
+    the classification alone, never of the body's distances.
+    """
+    x = np.arange(n) / n
+    if ends == (True, True):
+        return 0.5 * (1.0 - np.cos(np.pi * x))
+    if ends == (True, False):
+        return 1.0 - np.cos(0.5 * np.pi * x)
+    if ends == (False, True):
+        return np.sin(0.5 * np.pi * x)
+    return x
 
 
 def _contour_distance(Q, silhouette: bool, view: BodyView, field, offset) -> NDArray:
@@ -340,6 +388,55 @@ def _fill_1d(h):
         h = h.copy()
         h[bad] = np.interp(x[bad], x[~bad], h[~bad])
     return h
+
+
+#: A contour stroke with a side seam along it is taken as a silhouette line as long as it
+#: lies at most this far (cm) inside the body's outline in the front view.
+_SIDE_INSIDE = 4.0
+
+
+def _side_seams_make_silhouettes(sketch, pieces, sil, lines, view, tol):
+    """Contour pieces that a seam stroke runs along are silhouette lines (a side seam).
+
+    A contour stroke drawn over the edge of the body's outline (a skirt drawn a few cm off
+    centre, a tight one whose side lines graze the hips) is classified as a boundary line
+    crossing the body (``classify_contour``), and the side seam drawn along it would then
+    leave the garment's region. A seam along a contour stroke only makes sense along a
+    silhouette, so such a stroke is taken as one when it lies at most ``_SIDE_INSIDE`` cm
+    inside the outline (the relaxation pushes the garment out of the body there); deeper,
+    the sketch is refused naming the contour stroke, how deep it lies and that it must lie
+    outside the body's silhouette.
+    """
+    sil = sil.copy()
+    for i, P in lines.items():
+        s = sketch.strokes[i]
+        if s.kind != "seam":
+            continue
+        Q = _resample(P, 0.5)
+        for k, piece in enumerate(pieces):
+            if sil[k] or _nearest_on_polyline(Q, piece.points)[0].max() > tol:
+                continue
+            depth = float(inside_depth(_resample(piece.points, 0.25), view).max())
+            stroke = sketch.strokes[piece.stroke]
+            if depth > _SIDE_INSIDE:
+                raise InputError(
+                    f"this contour stroke was taken as a boundary line crossing the body: it "
+                    f"lies up to {depth:.1f} cm inside the body's silhouette in the front "
+                    f"view, and the seam {s.prim} runs along it; a side seam needs a "
+                    "silhouette line, which must lie outside the body's silhouette: move "
+                    "the stroke out past the body's outline",
+                    file=sketch.file,
+                    prim=stroke.prim,
+                )
+            logger.warning(
+                "%s: taken as a silhouette line (the seam %s runs along it) although it lies "
+                "up to %.1f cm inside the body's silhouette",
+                stroke.prim,
+                s.prim,
+                depth,
+            )
+            sil[k] = True
+    return sil
 
 
 def _along_silhouette(P, pieces, sil, tol):
@@ -403,7 +500,7 @@ def _place_line(sketch: Sketch, i, P, loop, tol, L):
         if not near[0]:
             P = P[::-1]
     a = int(np.argmin(np.linalg.norm(loop - P[0], axis=1)))
-    R = _resample(P, L)
+    R = quantise(_resample(P, L))
     if s.kind == "seam":
         b = int(np.argmin(np.linalg.norm(loop - P[-1], axis=1)))
         if a == b:

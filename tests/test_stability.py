@@ -1,0 +1,138 @@
+"""The same garment on every machine: float noise far below the sketch's grid (another
+CPU, a unit conversion, float32 storage) changes no face count and Table 1 by less than
+1 % (DESIGN.md: discrete decisions on quantised values with tolerances).
+
+The three perturbations of an input, applied to the body's points and every stroke point
+as read (in cm, Y up):
+
+- ``jitter``: a uniform random offset of at most 1e-6 cm per coordinate;
+- ``float32``: the body's points rounded to float32;
+- ``metres``: what a copy of the stage in metres and Z up reads back as: the points
+  turned and scaled into that stage's frame, stored as float32 (USD's ``point3f``) and
+  converted back with ``usdgarment.usd.convert.stage_conversion``.
+"""
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from usdgarment._resources import resource_dir
+from usdgarment.body import DistanceField
+from usdgarment.sketch import sketch_garment
+from usdgarment.sketch._geometry import QUANTUM, quantise
+from usdgarment.usd import read_scene
+from usdgarment.usd.convert import stage_conversion
+
+EXAMPLES = [
+    "skirt",
+    "shirt",
+    "bra",
+    "miniskirt",
+    "pantleg",
+    "skirt_nodarts",
+    "longsleeve",
+    "trouserleg",
+]
+MODES = ("jitter", "float32", "metres")
+
+
+def _metres_z_up(P: np.ndarray) -> np.ndarray:
+    """P (k,2|3) cm, Y up, as read back from a metres, Z-up stage storing float32."""
+    C, C_inv = stage_conversion(1.0, "Z")
+    P3 = np.column_stack([P, np.zeros(len(P))]) if P.shape[1] == 2 else P
+    stage = (np.column_stack([P3, np.ones(len(P3))]) @ C_inv)[:, :3].astype(np.float32)
+    back = (np.column_stack([stage.astype(np.float64), np.ones(len(P3))]) @ C)[:, :3]
+    return back[:, : P.shape[1]]
+
+
+def perturbed(scene, mode: str, seed: int = 0):
+    """(body points (n,3), sketch) of ``scene``'s first sketch under a perturbation."""
+    rng = np.random.default_rng(seed)
+    body, sketch = scene.body, scene.sketches[0]
+    if mode == "jitter":
+
+        def move(P):
+            return P + rng.uniform(-1e-6, 1e-6, P.shape)
+
+        points = move(body.points)
+    elif mode == "float32":
+
+        def move(P):
+            return P
+
+        points = body.points.astype(np.float32).astype(np.float64)
+    elif mode == "metres":
+        move = _metres_z_up
+        points = _metres_z_up(body.points)
+    else:
+        raise ValueError(mode)
+    strokes = tuple(
+        dataclasses.replace(s, points=move(np.asarray(s.points, np.float64)))
+        for s in sketch.strokes
+    )
+    return points, dataclasses.replace(sketch, strokes=strokes)
+
+
+@pytest.fixture(scope="module")
+def skirt():
+    return read_scene(resource_dir("examples") / "skirt" / "skirt.usda")
+
+
+def _faces_per_panel(points, sketch, faces):
+    field = DistanceField.from_mesh(points, faces, voxel=1.0)
+    g = sketch_garment(sketch, field, body_points=points)
+    return dict(zip(g.panel_names, np.bincount(g.panel).tolist(), strict=True))
+
+
+def test_quantise_rounds_noise_away():
+    P = np.array([[12.345, -67.891], [0.0, 106.5]])
+    noisy = P + np.array([[3e-6, -4e-6], [1e-7, -2e-6]])
+    assert np.array_equal(quantise(noisy), quantise(P))
+    assert np.abs(quantise(P) - P).max() <= 0.5 * QUANTUM + 1e-12
+
+
+def test_bundled_strokes_lie_on_the_grid(skirt):
+    """Authored on a 1e-3 cm grid, far from the rounding boundaries of the 1e-4 grid."""
+    for s in skirt.sketches[0].strokes:
+        P = np.asarray(s.points, np.float64)
+        assert np.abs(P - np.round(P, 3)).max() < 1e-5, s.prim
+
+
+def test_skirt_jittered_keeps_its_faces(skirt):
+    base = _faces_per_panel(skirt.body.points, skirt.sketches[0], skirt.body.faces)
+    points, sketch = perturbed(skirt, "jitter", seed=1)
+    assert _faces_per_panel(points, sketch, skirt.body.faces) == base
+
+
+def _table(report_or_result):
+    r = report_or_result
+    faces = {}
+    for p in range(len(r.garment.panel_names)):
+        faces[r.garment.panel_names[p]] = int(np.count_nonzero(r.garment.panel == p))
+    before = {b.name: b.stretch - 1.0 for b in r.before}
+    after = {a.name: a.stretch - 1.0 for a in r.after}
+    return faces, before, after
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", EXAMPLES)
+def test_example_is_stable_under_float_noise(name, monkeypatch):
+    """Same faces per panel, Table 1's (L2 - 1) before and after within 1 %."""
+    import usdgarment.usd as usd_package
+    from usdgarment.pipeline import run
+
+    path = resource_dir("examples") / name / f"{name}.usda"
+    scene = read_scene(path)
+    base = _table(run(path))
+    for mode in MODES:
+        points, sketch = perturbed(scene, mode)
+        noisy = dataclasses.replace(
+            scene, body=dataclasses.replace(scene.body, points=points), sketches=(sketch,)
+        )
+        monkeypatch.setattr(usd_package, "read_scene", lambda _path, noisy=noisy: noisy)
+        faces, before, after = _table(run(path))
+        assert faces == base[0], (mode, faces, base[0])
+        for got, want, what in ((before, base[1], "before"), (after, base[2], "after")):
+            for panel, value in want.items():
+                assert got[panel] == pytest.approx(value, rel=0.01), (mode, what, panel)
