@@ -6,7 +6,9 @@ paper's skirt: 6,818 faces, 29 s per iteration on a 3 GHz Pentium IV), then ~25,
 ~100,000 faces for the growth. ``iter_s`` is one iteration (local fit, transform, glue)
 without the one-off set-up (neighbourhoods, glue pattern), best of three; ``solve_s`` is
 one sparse solve of the glue system of the same mesh (SuperLU factorisation and three
-right-hand sides), so ``iter_over_solve`` shows what the rest costs; the iterations use the default
+right-hand sides), so ``iter_over_solve`` shows what the rest costs, and ``iter_over_lscm_7k``
+compares the iteration with one ``igl.lscm`` of the same mesh in the same run (libigl's
+assembly, factorisation and solve); the iterations use the default
 neighbourhood (one panel of 6,962 faces: 6 rings, see ``RINGS_PER_WIDTH``), and
 ``iter_s_7k_angle`` is one iteration with ``plane_test="angle"`` (the angle residual is
 evaluated over every neighbourhood entry). Where
@@ -77,6 +79,25 @@ def _solve_seconds(V, F, repeat=3):
     return best
 
 
+def _lscm_seconds(V, F, repeat=3):
+    """One ``igl.lscm`` of the same mesh (libigl: assembly, factorisation and solve of a
+    2n-unknown sparse system), best of ``repeat``; None without libigl."""
+    try:
+        import igl
+    except ImportError:
+        return None
+    b = np.array([0, len(V) - 1], np.int64)
+    bc = np.array([[0.0, 0.0], [1.0, 0.0]])
+    V = np.ascontiguousarray(V, np.float64)
+    F = np.ascontiguousarray(F, np.int64)
+    best = np.inf
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        igl.lscm(V, F, b, bc)
+        best = min(best, time.perf_counter() - t0)
+    return best
+
+
 def _stretch(V0, V1, F):
     try:
         from usdgarment import metrics
@@ -102,6 +123,10 @@ def bench_develop():
     figures["iter_s_7k_angle"] = _iteration_seconds(V, F, repeat=2, plane_test="angle")
     figures["solve_s_7k"] = _solve_seconds(V, F)
     figures["iter_over_solve_7k"] = figures["iter_s_7k"] / figures["solve_s_7k"]
+    lscm = _lscm_seconds(V, F)
+    if lscm is not None:
+        figures["lscm_s_7k"] = lscm
+        figures["iter_over_lscm_7k"] = figures["iter_s_7k"] / lscm
     for i in (0, 1, 3):
         figures[f"angle_defect_rms_iter{i}_7k"] = hist[i]["angle_defect_rms"]
     figures["deviation_max_cm_iter3_7k"] = hist[3]["deviation_max"]

@@ -99,6 +99,10 @@ class Glue:
         self._fixed = fixed
         self._free = np.flatnonzero(~fixed)
         self._fixed_idx = np.flatnonzero(fixed)
+        # Where each nonzero of K sits, to cut K_ff and K_fp out of K's data directly.
+        self._rows = np.repeat(np.arange(n), np.diff(self._indptr))
+        self._diag = np.flatnonzero(self._rows == self._indices)
+        self._blocks_of: dict[bytes, tuple] = {}
 
     def matrix(self, P: NDArray[np.float64]) -> tuple[sp.csr_matrix, NDArray[np.float64]]:
         """Normal equations ``(K, b)`` of Eq. 3 for the moved triangles P (m,3,3), cm.
@@ -172,12 +176,45 @@ class Glue:
             / np.maximum(count, 1.0)[:, None]
         )
 
+    def _blocks(self, free, fix, data):
+        """``K_ff`` (CSC) and ``K_fp`` (CSR) with K's nonzero values ``data``; the
+        structure of the cut is computed once per set of fixed vertices."""
+        key = fix.tobytes()
+        if key not in self._blocks_of:
+            n = self.n
+            is_free = np.zeros(n, bool)
+            is_free[free] = True
+            new = np.full(n, -1, np.int64)
+            new[free] = np.arange(len(free))
+            new[fix] = np.arange(len(fix))
+            r, c = self._rows, self._indices
+            ff = np.flatnonzero(is_free[r] & is_free[c])
+            fp = np.flatnonzero(is_free[r] & ~is_free[c])
+            self._blocks_of = {
+                key: (
+                    ff,
+                    _cut(ff, r, c, new, new, (len(free), len(free))),
+                    fp,
+                    _cut(fp, r, c, new, new, (len(free), len(fix))),
+                )
+            }
+        ff, (pf, jf), fp, (pp, jp) = self._blocks_of[key]
+        nf = len(free)
+        # K is symmetric: the CSR rows of K_ff are its CSC columns
+        Kff = sp.csc_matrix((data[ff], jf, pf), shape=(nf, nf))
+        Kfp = sp.csr_matrix((data[fp], jp, pp), shape=(nf, len(fix)))
+        return Kff, Kfp
+
     def _solve(self, K, b, corner_mean, X0, w=None, T=None) -> NDArray[np.float64]:
         """Solve ``K x = b`` (plus the soft term) with pins and anchors; see solve."""
         anchor, anchor_comp = self._anchor, self._anchor_comp
         free, fix = self._free, self._fixed_idx
+        if K.nnz != len(self._indices):
+            raise ValueError("K must be the matrix of this Glue (Glue.matrix)")
+        data = K.data
         if w is not None and np.any(w > 0):
-            K = K + sp.diags(w)
+            data = data.copy()
+            data[self._diag] += w[self._rows[self._diag]]
             b = b + w[:, None] * T
             held = np.zeros(self._label.max() + 1, bool)
             held[self._label[(w > 0) & self.used]] = True
@@ -189,12 +226,10 @@ class Glue:
         X = X0.copy()
         X[anchor] = corner_mean[anchor]
         if len(free):
-            Kc = K.tocsc()
-            Kff = Kc[free][:, free]
-            Kfp = Kc[free][:, fix]
+            Kff, Kfp = self._blocks(free, fix, data)
             rhs = b[free] - Kfp @ X[fix]
             lu = spla.splu(
-                Kff.tocsc(),
+                Kff,
                 permc_spec="MMD_AT_PLUS_A",
                 diag_pivot_thresh=0.0,
                 options={"SymmetricMode": True},
@@ -215,6 +250,12 @@ class Glue:
         X[self.pinned] = X0[self.pinned]
         X[~self.used] = X0[~self.used]
         return X
+
+
+def _cut(sel, rows, cols, new_row, new_col, shape):
+    """CSR structure (indptr, indices) of the nonzeros ``sel`` renumbered into ``shape``."""
+    counts = np.bincount(new_row[rows[sel]], minlength=shape[0])
+    return np.concatenate([[0], np.cumsum(counts)]), new_col[cols[sel]]
 
 
 def glue(

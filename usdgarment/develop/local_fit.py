@@ -151,14 +151,14 @@ def fit_normals(
 ) -> LocalFit:
     """Eq. 1 for every row of the 0/1 neighbourhood matrix ``R`` (m,m); see local_fit."""
     m = len(normals)
-    outer = (normals[:, :, None] * normals[:, None, :]).reshape(m, 9)
-    # One pass over R for the neighbourhood sums of n nᵀ, n and 1 (column by column the
-    # same sums as three products).
-    S = R @ np.concatenate([outer, normals, np.ones((m, 1))], axis=1)
-    k = S[:, 12]
-    M = S[:, :9].reshape(m, 3, 3) / k[:, None, None]
-    mu = S[:, 9:12] / k[:, None]
-    M = 0.5 * (M + M.transpose(0, 2, 1))
+    x, y, z = normals[:, 0], normals[:, 1], normals[:, 2]
+    # One pass over R for the neighbourhood sums of the six distinct entries of n nᵀ and
+    # of n (column by column the same sums as separate products); k, the sizes, are the
+    # row sums of R.
+    S = R @ np.column_stack([x * x, x * y, x * z, y * y, y * z, z * z, normals])
+    k = np.asarray(R.sum(axis=1), dtype=np.float64).ravel()
+    M = (S[:, [0, 1, 2, 1, 3, 4, 2, 4, 5]] / k[:, None]).reshape(m, 3, 3)
+    mu = S[:, 6:9] / k[:, None]
     C = M - mu[:, :, None] * mu[:, None, :]
 
     # Row by row from here on: blocks of rows on the cores give the same result bit for bit.
