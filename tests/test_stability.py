@@ -136,3 +136,65 @@ def test_example_is_stable_under_float_noise(name, monkeypatch):
         for got, want, what in ((before, base[1], "before"), (after, base[2], "after")):
             for panel, value in want.items():
                 assert got[panel] == pytest.approx(value, rel=0.01), (mode, what, panel)
+
+
+class _NoisyField:
+    """A distance field off by a smooth function of up to ``eps`` cm (what float noise in
+    the body's points does to its distances: they are 1-Lipschitz in the points)."""
+
+    def __init__(self, field, eps, seed):
+        rng = np.random.default_rng(seed)
+        self._field, self._eps = field, eps
+        self._k = rng.uniform(0.2, 0.6, 3)
+        self._phase = rng.uniform(0.0, 2.0 * np.pi)
+        self.bounds = field.bounds
+
+    def sample(self, P):
+        P = np.asarray(P, np.float64)
+        return self._field.sample(P) + self._eps * np.sin(P @ self._k + self._phase)
+
+
+def test_contour_vertices_do_not_follow_field_noise(capsule_arrays):
+    """Triangle's loop vertices are a function of the strokes: noise on every distance
+    the sketch samples (1e-6 cm) leaves them bit for bit the same."""
+    import importlib
+
+    sg = importlib.import_module("usdgarment.sketch.sketch_garment")
+    from usdgarment.sketch import body_view, chain_contour, classify_contour
+    from usdgarment.sketch.strokes import Sketch, Stroke
+
+    c = capsule_arrays
+    field = DistanceField.from_mesh(c.points, c.faces, voxel=1.5)
+    side = np.array([(16.8, 104.0), (19.0, 96.0), (19.8, 88.0), (21.0, 74.0), (23.0, 60.0)])
+    strokes = (
+        Stroke("/S/waist", "contour", "front", np.array([(-16.8, 104.0), (16.8, 104.0)])),
+        Stroke("/S/left", "contour", "front", side),
+        Stroke("/S/hem", "contour", "front", np.array([(23.0, 60.0), (-23.0, 60.0)])),
+        Stroke("/S/right", "contour", "front", side[::-1] * [-1.0, 1.0]),
+    )
+    sketch = Sketch("/S", "t.usda", "S", strokes)
+    pieces = chain_contour(sketch)
+    loops = []
+    for f in (field, *(_NoisyField(field, 1e-6, seed) for seed in (1, 2, 3, 4))):
+        view = body_view(f, [-40.0, 40.0], [40.0, 120.0], spacing=1.5)
+        sil = classify_contour(pieces, view)
+        loops.append(sg._resample_contour(pieces, sil, view, f, 0.5, 2.5, True))
+    for other in loops[1:]:
+        assert np.array_equal(other[0], loops[0][0])
+        assert np.array_equal(other[2], loops[0][2])
+        assert np.abs(other[1] - loops[0][1]).max() < 1e-3  # distances stay continuous
+    assert np.array_equal(loops[0][0], quantise(loops[0][0]))
+
+
+def test_spacing_is_round_towards_silhouettes():
+    import importlib
+
+    spacing = importlib.import_module("usdgarment.sketch.sketch_garment")._spacing
+    u = spacing(10, (True, True))
+    assert u[0] == 0.0 and np.all(np.diff(u) > 0) and u[-1] < 1.0
+    steps = np.diff(np.r_[u, 1.0])
+    assert steps[0] < 0.5 * steps[5] and steps[-1] < 0.5 * steps[5]  # fine at both ends
+    assert np.allclose(steps, steps[::-1])  # symmetric
+    one = np.diff(np.r_[spacing(10, (True, False)), 1.0])
+    assert one[0] < one[-1]
+    assert np.allclose(spacing(8, (False, False)), np.arange(8) / 8)
