@@ -110,10 +110,12 @@ class Outline:
 # another CPU). Gains of the nearly developable panels depend strongly on the mesh (the
 # mini skirt's front went from x1.4 to x7.6 across equivalent contour spacings), so they
 # are measured on the garments as sketched now (Triangle's input on a 1e-4 cm grid, the
-# same on every machine): skirt front/back x9.5/x5.3 at 20, dartless skirt x7.0/x3.4 at
-# 15, mini skirt x7.6/x15.0 at 25, shirt x4.8 (a sleeve's back) or more at 40, pant leg
-# x4.1 at 15 with 5 cm of ease (4 cm: at most x2.7, held back by the body).
-ITERATIONS = {"shirt": 40, "skirt": 20, "miniskirt": 25}
+# same on every machine): skirt front/back x3.5/x9.1 at 15 (x3.1/x7.6 at 20), dartless
+# skirt x10.3/x3.8 at 15, mini skirt x4.4/x11.4 at 20 (x1.8/x15.6 at 25), shirt x5.5 or
+# more at 40, pant leg x3.7 at 15 with 5 cm of ease (4 cm: at most x2.7 whatever the
+# iterations, held back by the body). The long sleeve (not in Table 1) at 20: at 15 its
+# sleeves' (L2 - 1) moved by 1.6 % under 1e-6 cm of jitter, at 20 by 0.4 %.
+ITERATIONS = {"shirt": 40, "skirt": 15, "miniskirt": 20, "longsleeve": 20}
 DEFAULT_ITERATIONS = 15
 
 

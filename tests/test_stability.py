@@ -127,6 +127,11 @@ def test_example_is_stable_under_float_noise(name, monkeypatch):
     base = _table(run(path))
     for mode in MODES:
         points, sketch = perturbed(scene, mode)
+        if np.array_equal(points, scene.body.points) and all(
+            np.array_equal(quantise(a.points), quantise(b.points))
+            for a, b in zip(sketch.strokes, scene.sketches[0].strokes, strict=True)
+        ):
+            continue  # the same input as the pipeline sees it (float32 points stay put)
         noisy = dataclasses.replace(
             scene, body=dataclasses.replace(scene.body, points=points), sketches=(sketch,)
         )

@@ -348,6 +348,10 @@ def _median3(z):
     return out
 
 
+#: Smallest step of ``_spacing``, in uniform steps.
+_MIN_STEP = 0.3
+
+
 def _spacing(n: int, ends: tuple[bool, bool]) -> NDArray[np.float64]:
     """Parameters (n,) in [0, 1) of n vertices along a contour piece (the last one, 1, is
     the next piece's first vertex).
@@ -356,17 +360,22 @@ def _spacing(n: int, ends: tuple[bool, bool]) -> NDArray[np.float64]:
     steep near that end, like a circle's near the end of its diameter. Its vertices are
     spaced uniformly in the angle of a circle whose diameter is the piece (``ends``: which
     ends meet a silhouette; a quarter circle when one end does), so that the 3D edges along
-    a round section come out even; other pieces are spaced uniformly. A function of n and
-    the classification alone, never of the body's distances.
+    a round section come out even, no step shorter than 0.3 of the uniform one;
+    other pieces are spaced uniformly. A function of n and the classification alone,
+    never of the body's distances.
     """
-    x = np.arange(n) / n
+    x = np.arange(n + 1) / n
     if ends == (True, True):
-        return 0.5 * (1.0 - np.cos(np.pi * x))
-    if ends == (True, False):
-        return 1.0 - np.cos(0.5 * np.pi * x)
-    if ends == (False, True):
-        return np.sin(0.5 * np.pi * x)
-    return x
+        u = 0.5 * (1.0 - np.cos(np.pi * x))
+    elif ends == (True, False):
+        u = 1.0 - np.cos(0.5 * np.pi * x)
+    elif ends == (False, True):
+        u = np.sin(0.5 * np.pi * x)
+    else:
+        return x[:-1]
+    # no step below 0.3 of the uniform one (slivers at the silhouette's end)
+    step = np.maximum(np.diff(u), _MIN_STEP / n)
+    return np.concatenate([[0.0], np.cumsum(step)[:-1]]) / step.sum()
 
 
 def _contour_distance(Q, silhouette: bool, view: BodyView, field, offset) -> NDArray:
