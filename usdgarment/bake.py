@@ -180,11 +180,13 @@ def load_garment(path: Path, *, progress: Progress | None = None) -> ApprovedGar
         )
     info = read_dressing_info(dressing_path)
     settings, recorded = info.get("settings", {}), info.get("body", {})
-    source = settings.get("input", "")
+    # the body the garment was fitted to: the input's, or the one process --body graded
+    # the sketch onto
+    source = recorded.get("file") or settings.get("input", "")
     if not source or not Path(source).is_file():
         raise InputError(
-            f"the input stage the garment was made from ({source or 'not recorded'}) is gone; "
-            "its mannequin is needed to pose the garment",
+            f"the stage of the body the garment was fitted to ({source or 'not recorded'}) "
+            "is gone; its mannequin is needed to pose the garment",
             file=str(dressing_path),
         )
     with progress.stage("read", f"mannequin of {source}"):
