@@ -10,6 +10,7 @@ MODULES = [
     "usdgarment.body.body",
     "usdgarment.sketch.strokes",
     "usdgarment.metrics",
+    "usdgarment.geometry.polyline",
 ]
 
 

@@ -117,9 +117,9 @@ from usdgarment.dress.control_mesh import ControlGrid, fit_control_mesh
 from usdgarment.dress.to_3d import lift_control_grid
 from usdgarment.folds.buckling_mesh import BucklingMesh
 from usdgarment.folds.fabrics import fabric as _fabric
+from usdgarment.geometry import point_segment_distance as _point_segment_distance
 from usdgarment.patterns.pack import Packing
 from usdgarment.patterns.pattern import Pattern
-from usdgarment.sketch._geometry import _point_segment_distance
 from usdgarment.sketch.garment_mesh import GarmentMesh
 
 __all__ = ["Dressing"]

@@ -10,6 +10,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
+from usdgarment.geometry import arc_length
 from usdgarment.patterns.notches import DOUBLE_GAP_CM, balance_notches, drill_holes
 from usdgarment.patterns.pattern import Pattern
 from usdgarment.patterns.pieces import Piece, single_piece
@@ -283,7 +284,7 @@ def _area(P: NDArray) -> float:
 
 def _along(P: NDArray) -> tuple[NDArray, NDArray, float] | None:
     """Midpoint, unit tangent at it and length of the polyline P (k,2)."""
-    L = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(P, axis=0), axis=1))])
+    L = arc_length(P)
     if L[-1] <= 0:
         return None
     k = int(np.clip(np.searchsorted(L, L[-1] / 2), 1, len(P) - 1))

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from usdgarment.geometry import arc_length
 from usdgarment.patterns.pattern import Pattern
 
 NOTCH_SPACING_CM = 15.0
@@ -66,7 +67,7 @@ def seam_polyline(pattern: Pattern, vertices: NDArray) -> tuple[NDArray, float]:
 
 def point_at(P: NDArray, s: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Point at arc length ``s`` along the polyline P (k,2) and the unit tangent there."""
-    L = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(P, axis=0), axis=1))])
+    L = arc_length(P)
     s = float(np.clip(s, 0.0, L[-1]))
     k = int(np.clip(np.searchsorted(L, s, side="right"), 1, len(P) - 1))
     while k > 1 and L[k] - L[k - 1] <= 0:

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from usdgarment.sketch._geometry import _nearest_on_polyline
+from usdgarment.geometry import nearest_on_polyline as _nearest_on_polyline
 from usdgarment.sketch.garment_mesh import GarmentMesh
 
 SEGMENT_KINDS = ("cut", "seam", "dart")

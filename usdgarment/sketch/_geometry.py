@@ -4,6 +4,8 @@ import numpy as np
 import scipy.sparse as sp
 from numpy.typing import NDArray
 
+from usdgarment.geometry import arc_length as _arc_length
+
 #: Grid in cm to which the points that drive the sketch's discrete decisions are rounded
 #: (strokes, Triangle's input): float noise far below it (another CPU, a unit conversion,
 #: float32 storage) leaves them bit for bit the same.
@@ -13,12 +15,6 @@ QUANTUM = 1e-4
 def quantise(P: NDArray, quantum: float = QUANTUM) -> NDArray[np.float64]:
     """P (any shape, cm) rounded to the nearest multiple of ``quantum`` cm."""
     return np.round(np.asarray(P, dtype=np.float64) / quantum) * quantum
-
-
-def _arc_length(P: NDArray) -> NDArray[np.float64]:
-    """Cumulative arc length (k,) of the polyline P (k,d), starting at 0."""
-    seg = np.linalg.norm(np.diff(P, axis=0), axis=1)
-    return np.concatenate([[0.0], np.cumsum(seg)])
 
 
 def _resample(P: NDArray, spacing: float) -> NDArray[np.float64]:
@@ -32,32 +28,6 @@ def _resample(P: NDArray, spacing: float) -> NDArray[np.float64]:
 def _resample_at(P: NDArray, s: NDArray, t: NDArray) -> NDArray[np.float64]:
     """Points of the polyline P at arc-length parameters t, given its parameters s."""
     return np.column_stack([np.interp(t, s, P[:, j]) for j in range(P.shape[1])])
-
-
-def _point_segment_distance(Q: NDArray, A: NDArray, B: NDArray):
-    """Distances (q,s) from points Q (q,2) to segments A->B (s,2) and the parameters (q,s)."""
-    AB = B - A
-    L2 = np.maximum(np.einsum("ij,ij->i", AB, AB), 1e-24)
-    AQ = Q[:, None, :] - A[None, :, :]
-    t = np.clip(np.einsum("qsj,sj->qs", AQ, AB) / L2, 0.0, 1.0)
-    C = A[None] + t[..., None] * AB[None]
-    return np.linalg.norm(Q[:, None, :] - C, axis=2), t
-
-
-def _nearest_on_polyline(Q: NDArray, P: NDArray, closed: bool = False):
-    """Nearest points on the polyline P (k,2) to Q (q,2).
-
-    Returns ``(dist (q,), segment index (q,), parameter t (q,), point (q,2))``.
-    """
-    A = P
-    B = np.roll(P, -1, axis=0) if closed else P[1:]
-    if not closed:
-        A = P[:-1]
-    D, T = _point_segment_distance(np.atleast_2d(Q), A, B)
-    j = np.argmin(D, axis=1)
-    r = np.arange(len(j))
-    t = T[r, j]
-    return D[r, j], j, t, A[j] + t[:, None] * (B[j] - A[j])
 
 
 def _segments_cross(A1: NDArray, B1: NDArray, A2: NDArray, B2: NDArray) -> NDArray[np.bool_]:

@@ -71,12 +71,12 @@ import scipy.sparse as sp
 from numpy.typing import ArrayLike, NDArray
 
 from usdgarment.errors import InputError
+from usdgarment.geometry import arc_length as _arc_length
+from usdgarment.geometry import nearest_on_polyline as _nearest_on_polyline
 from usdgarment.sketch._geometry import (
-    _arc_length,
     _cotan_laplacian,
     _harmonic_fill,
     _inside_polygon,
-    _nearest_on_polyline,
     _resample,
     _resample_at,
     _segments_cross,
