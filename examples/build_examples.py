@@ -105,7 +105,7 @@ class Outline:
 
 
 # Developable-approximation iterations authored on each example (garment:iterations), with
-# margin over issue 4's targets (L2 stretch <= 1.0015 and (L2 - 1) at least 3x smaller;
+# margin over the developability targets (L2 stretch <= 1.0015 and (L2 - 1) at least 3x smaller;
 # docs/develop/): every panel of the Table 1 examples reaches 3.3x (tests with margin for
 # another CPU). Gains of the nearly developable panels depend strongly on the mesh (the
 # mini skirt's front went from x1.4 to x7.6 across equivalent contour spacings), so they

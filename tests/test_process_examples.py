@@ -35,7 +35,7 @@ def test_example_end_to_end(name, tmp_path):
         assert 1.0 <= panel["stretch_after"] < panel["stretch_before"], panel
         assert panel["shear_after"] < panel["shear_before"], panel
         if name in TABLE_1:
-            # issue 4's targets after the authored iterations: L2 stretch <= 1.0015 and
+            # the developability targets after the authored iterations: L2 stretch <= 1.0015 and
             # (L2 - 1) at least 3x smaller than on the rough sketch surface
             assert panel["stretch_after"] <= 1.0015, panel
             gain = (panel["stretch_before"] - 1.0) / (panel["stretch_after"] - 1.0)

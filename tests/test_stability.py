@@ -1,6 +1,6 @@
 """The same garment on every machine: float noise far below the sketch's grid (another
 CPU, a unit conversion, float32 storage) changes no face count and Table 1 by less than
-1 % (DESIGN.md: discrete decisions on quantised values with tolerances).
+1 % (discrete decisions are taken on quantised values with tolerances).
 
 The three perturbations of an input, applied to the body's points and every stroke point
 as read (in cm, Y up):

@@ -27,28 +27,14 @@ log = logging.getLogger(__name__)
 #: Default neighbourhood of the Eq. 1 fit (``rings=None``): a ring count per panel,
 #: ``clip(round(√m_p / RINGS_PER_WIDTH), RINGS_MIN, RINGS_MAX)`` with m_p the panel's
 #: face count (see ``_mesh.panel_rings``), so that a neighbourhood covers about the same
-#: share of every panel: 3 rings on the shirt's sleeves and the bra, 4 on the pant leg,
-#: 5 on the mini skirt, 6 on the shirt's and the skirts' front and back (2 cm edges).
-#: The paper says "several rings". Chosen by measurement on the six bundled garments
-#: (docs/develop/README.md): their non-developability is spread at the scale of the
-#: body's curvature (hips, chest, shoulders), not in local bumps, and no single ring
-#: count serves every panel; after 15 iterations (sketch of 2026-12-12 15:30 UTC):
-#: 3 rings leave the shirt back at 1.0028 (from 1.0201) and the skirt front at x3.0;
-#: 4 rings the shirt's right sleeve at 1.0019/1.0020 and the mini skirt front at x1.5;
-#: 5 rings the sleeves at 1.0041/1.0054/1.0062; 6 rings the sleeves at 1.0033/1.0102.
-#: Per panel, every panel of the six meets issue 4's targets after 15 iterations.
+#: share of every panel (the paper says "several rings"; the measurements behind the
+#: choice: docs/develop/README.md, "Neighbourhood size").
 RINGS_PER_WIDTH = 8.0
 RINGS_MIN = 2
 RINGS_MAX = 6
 
-#: Iterations at which the default neighbourhood reaches issue 4's targets (L2 stretch
-#: <= 1.0015 and (L2 - 1) at least 3x smaller) on every panel of the six examples; the
-#: tightest panels are the nearly developable skirt fronts (mini skirt 1.000543 ->
-#: 1.000180, x3.0; skirt 1.001153 -> 1.000337, x3.4): with more iterations they get no
-#: better (x3.6 and x2.9 after 18). The public default of ``iterations`` stays 1
-#: (DESIGN.md); callers author this number, e.g. the sketch prim's
-#: ``garment:iterations``. The price is the deviation from the sketch: max 1.5 to 10.7 cm
-#: after 15 iterations, mostly inwards (see the README).
+#: Iterations callers use when they author none (the bundled examples author theirs in
+#: ``garment:iterations``); the public default of ``iterations`` stays 1.
 DEFAULT_ITERATIONS = 15
 
 #: Re-solves of the glue per iteration that add newly penetrating vertices (body=...).
@@ -107,17 +93,13 @@ def approximate(
         the targets (back 1.0196 -> 1.0077 in 12).
     body : object with ``sample(P) -> (k,)`` signed distances (cm, negative inside) and
         ``gradient(P) -> (k,3)``, optional (the pipeline's ``DistanceField``). A deviation
-        from the paper, which has no body in Sec. 4: the default approximation reaches
-        its developability partly by sinking into the body (after 15 iterations up to
-        8.7 cm, 56 % of the shirt's vertices inside; skirt 3.2 cm, 17 %). With a body,
-        every vertex closer than ``clearance`` after a glue gets the soft target "pushed
-        out along the gradient to the clearance" (weight: its vertex area over the mean
-        vertex area, about one Eq. 3 triangle term) from then on, and the glue is solved
-        again (up to 3 times per iteration). Measured after 15 iterations with
-        ``clearance`` = the sketch's 0.5 cm: the garments stay out (smallest distance
-        0.05 to 0.34 cm) and the skirt, mini skirt and bra still meet issue 4's targets,
-        but the shirt (back 1.0201 -> 1.0067), pant leg (1.0079 -> 1.0029) and the
-        dartless skirt's back (1.0072 -> 1.0021) do not; 30 iterations barely help.
+        from the paper, which has no body in Sec. 4 (without one the approximation gains
+        part of its developability by sinking into the body). With a body, every vertex
+        closer than ``clearance`` after a glue gets the soft target "pushed out along the
+        gradient to the clearance" (weight: its vertex area over the mean vertex area,
+        about one Eq. 3 triangle term) from then on, and the glue is solved again (up to 3
+        times per iteration). Measurements: docs/develop/README.md, "Keeping the body
+        out".
     clearance : float, cm, the smallest distance to the body kept with ``body``.
 
     Returns
