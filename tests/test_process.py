@@ -312,7 +312,9 @@ def test_bake_of_a_scene_without_its_input_is_an_input_error(outdir, tmp_path):
         (tmp_path / name).write_bytes((outdir / name).read_bytes())
     layer = Sdf.Layer.FindOrOpen(str(tmp_path / "dressing.usdc"))
     data = dict(layer.customLayerData["usdgarment"])
-    data["settings"] = {**dict(data["settings"]), "input": str(tmp_path / "gone.usda")}
+    gone = str(tmp_path / "gone.usda")
+    data["settings"] = {**dict(data["settings"]), "input": gone}
+    data["body"] = {**dict(data["body"]), "file": gone}  # the stage of its mannequin
     layer.customLayerData = {"usdgarment": data}
     layer.Save()
     with pytest.raises(InputError, match="gone.usda.* is gone") as error:

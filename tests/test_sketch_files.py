@@ -1,6 +1,7 @@
 """template, export-svg and import-svg from the command line, on the bundled examples."""
 
 import json
+import re
 from pathlib import Path
 
 import numpy as np
@@ -159,7 +160,8 @@ def test_curves_in_a_transformed_layer_flatten_within_0_05_cm(tmp_path):
 def test_export_of_a_stroke_off_the_sheet_is_exit_2_naming_its_prim(tmp_path, capsys):
     stage = tmp_path / "far.usda"
     text = (EXAMPLES / "bra" / "bra.usda").read_text().replace("../../rigs", str(RIG.parent))
-    stage.write_text(text.replace("points = [(-13.126999", "points = [(-95", 1))
+    # the first point of the first stroke moved far off the front view's sheet
+    stage.write_text(re.sub(r"points = \[\(-?[0-9.]+", "points = [(-95", text, count=1))
     (sk,) = read_sketches(stage)
     assert np.vstack([s.points for s in sk.strokes])[:, 0].min() < -90
     out = tmp_path / "far.svg"
