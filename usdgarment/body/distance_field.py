@@ -25,6 +25,11 @@ _CHUNK_PAIRS = 1 << 20
 # Samples up to this far (cm) beyond the exact band get neighbour sweeps (step 2), and how many.
 _REFINE = 10.0
 _SWEEPS = 3
+# Every sample up to this far (cm) beyond the band is computed (step 2b); farther out only
+# the coarse lattice is, and a sample between lattice samples is interpolated when the
+# lattice's second differences around it stay under _SMOOTH voxels (step 2d).
+_FINE = 5.0
+_SMOOTH = 0.4
 # Query points interpolated at once.
 _CHUNK_POINTS = 1 << 16
 
@@ -447,7 +452,7 @@ class DistanceField:
         voxel: float = 1.0,
         *,
         margin: float = 10.0,
-        band: float = 1.5,
+        band: float = 1.0,
         seal: float = 1.5,
     ) -> DistanceField:
         """Signed distance field of the triangle mesh (V, F), sampled every ``voxel`` cm.
@@ -486,7 +491,9 @@ class DistanceField:
         best_d, best_t = _rasterise_band(V, F, origin, voxel, shape, band)
 
         # Propagate the nearest triangle out of the exact band (step 2).
-        exact = best_d <= band * voxel
+        # Widened by the rounding of the distances: a sample exactly ``band`` voxels away
+        # (grid-aligned faces) must not take its sign from a sample on the surface.
+        exact = best_d <= band * voxel * (1.0 + 1e-9)
         gap, nearest = ndimage.distance_transform_edt(
             ~exact.reshape(shape), return_distances=True, return_indices=True
         )
@@ -494,17 +501,41 @@ class DistanceField:
         tri = best_t[nearest_flat]
         seed = nearest_flat  # the band sample each sample took its triangle from
         del nearest
-        gap = gap.reshape(-1)
-        rows = np.flatnonzero((gap > 0) & (gap * voxel <= _REFINE))
-        rest = np.flatnonzero(gap * voxel > _REFINE)
-        del gap
+        gap = gap.reshape(-1) * voxel  # cm from the band
         K = _triangle_constants(V, F)
-        dist = np.empty(n_samples)
+        dist = np.full(n_samples, np.nan)
+        # Step 2b: every sample up to _FINE cm from the band, refined among its neighbours.
+        fine = max(_FINE, 2.0 * voxel)
+        rows = np.flatnonzero((gap > 0) & (gap <= fine))
         dist[rows] = _refine(K, origin, voxel, shape, tri, rows, _SWEEPS)
-        X = origin + voxel * np.stack(np.unravel_index(rest, tuple(shape)), axis=1)
-        v, w, _, _ = _closest_on_triangles(X, tri[rest], K)
-        dist[rest] = _distances(K, X, tri[rest], v, w)
-        del X, v, w
+        # Step 2c: farther out, only every other sample along each axis (the coarse lattice),
+        # refined among its lattice neighbours; the samples between them interpolated where
+        # the field is smooth enough (step 2d).
+        on_lattice = np.zeros(tuple(shape), dtype=bool)
+        on_lattice[::2, ::2, ::2] = True
+        on_lattice = on_lattice.reshape(-1)
+        rows = np.flatnonzero(on_lattice & (gap > fine))
+        dist[rows] = _refine(K, origin, voxel, shape, tri, rows, _SWEEPS, step=2)
+        interpolated = _interpolate_lattice(dist, tuple(shape), _SMOOTH * voxel)
+        todo = ~on_lattice & (gap > fine)
+        take = todo & ~np.isnan(interpolated)
+        dist[take] = interpolated[take]
+        del interpolated, on_lattice
+        # The rest (kinks, curved parts, the lattice's last planes) as in step 2b, or only
+        # their seed triangle beyond _REFINE cm.
+        todo &= ~take
+        rows = np.flatnonzero(todo & (gap <= _REFINE))
+        dist[rows] = _refine(K, origin, voxel, shape, tri, rows, _SWEEPS)
+        rest = np.flatnonzero(todo & (gap > _REFINE))
+        logger.debug(
+            "distance field: %d band, %d interpolated, %d refined late, %d seed only",
+            int(exact.sum()),
+            int(take.sum()),
+            rows.size,
+            rest.size,
+        )
+        del gap, todo, take
+        dist[rest] = _adopt_lattice(K, origin, voxel, shape, tri, rest)
 
         # Step 3a on the band (and its distances from the closest points: exactly 0 on the
         # surface); every other sample is on its seed's side (the segment to its nearest
@@ -832,6 +863,7 @@ def _refine(
     tri: NDArray[np.int64],
     rows: NDArray[np.int64],
     sweeps: int,
+    step: int = 1,
 ) -> NDArray[np.float64]:
     """Let the samples ``rows`` adopt a 6-neighbour's triangle where it is closer (in place);
     returns the distances (k,) of the rows to their final triangles (:func:`_distances`).
@@ -848,9 +880,9 @@ def _refine(
     v, w, _, best = _closest_on_triangles(X, tri[rows], K)
     neighbours = []
     for axis in range(3):
-        for step in (-1, 1):
+        for sign in (-1, 1):
             nb = ijk.copy()
-            nb[:, axis] = np.clip(nb[:, axis] + step, 0, shape[axis] - 1)
+            nb[:, axis] = np.clip(nb[:, axis] + sign * step, 0, shape[axis] - 1)
             neighbours.append(_flat_index(nb, strides))
     # A pair (own triangle, neighbour's triangle) that lost once loses again: test it only
     # when either side has changed since (the same result, without most of the tests).
@@ -868,6 +900,88 @@ def _refine(
             v[test], w[test] = tv[better], tw[better]
             tri[rows[test]] = cand[test]
     return _distances(K, X, tri[rows], v, w)
+
+
+def _adopt_lattice(
+    K: NDArray[np.float64],
+    origin: NDArray[np.float64],
+    voxel: float,
+    shape: NDArray[np.int64],
+    tri: NDArray[np.int64],
+    rows: NDArray[np.int64],
+) -> NDArray[np.float64]:
+    """Let the samples ``rows`` adopt the triangle of the coarse lattice sample at the lower
+    or the upper corner of their lattice cell where it is closer (in place); returns their
+    distances (k,) to their final triangles. The lattice samples were refined (step 2c),
+    their triangles are better than the seeds of the distance-transform propagation."""
+    if rows.size == 0:
+        return np.zeros(0)
+    strides = np.array([shape[1] * shape[2], shape[2], 1])
+    ijk = np.stack(np.unravel_index(rows, tuple(shape)), axis=1)
+    X = origin + voxel * ijk
+    v, w, _, best = _closest_on_triangles(X, tri[rows], K)
+    own = tri[rows]
+    last = (np.asarray(shape) - 1) // 2 * 2  # the last lattice index along each axis
+    for corner in (ijk // 2 * 2, np.minimum((ijk + 1) // 2 * 2, last)):
+        cand = tri[_flat_index(corner, strides)]
+        test = np.flatnonzero(cand != own)
+        tv, tw, _, d2 = _closest_on_triangles(X[test], cand[test], K)
+        better = d2 < best[test]
+        test = test[better]
+        best[test] = d2[better]
+        v[test], w[test] = tv[better], tw[better]
+        own[test] = cand[test]
+    tri[rows] = own
+    return _distances(K, X, own, v, w)
+
+
+def _interpolate_lattice(
+    dist: NDArray[np.float64], shape: tuple[int, int, int], smooth: float
+) -> NDArray[np.float64]:
+    """Trilinear interpolation (N,) of the coarse lattice (every other sample along each
+    axis) of ``dist`` (N,) at every sample, NaN where it is not trusted (step 2d).
+
+    A value is kept where all the lattice samples it interpolates are known (not NaN) and
+    their largest second difference along an axis (over the lattice, a curvature or kink
+    estimate: trilinear interpolation errs by about an eighth of it on a smooth part and
+    half of it across a kink) is at most ``smooth`` cm.
+    """
+    coarse = dist.reshape(shape)[::2, ::2, ::2]
+    second = np.zeros_like(coarse)
+    for axis in range(3):
+        lo = [slice(None)] * 3
+        mid = [slice(None)] * 3
+        hi = [slice(None)] * 3
+        lo[axis], mid[axis], hi[axis] = slice(0, -2), slice(1, -1), slice(2, None)
+        d2 = np.abs(coarse[tuple(lo)] + coarse[tuple(hi)] - 2.0 * coarse[tuple(mid)])
+        inner = second[tuple(mid)]
+        np.maximum(inner, d2, out=inner)  # NaN where a neighbour is unknown
+        # At the lattice's border, the second difference of the next node inwards.
+        for end, inward in ((0, 0), (-1, -1)):
+            edge = [slice(None)] * 3
+            edge[axis] = end
+            near = [slice(None)] * 3
+            near[axis] = inward
+            border = second[tuple(edge)]
+            np.maximum(border, d2[tuple(near)], out=border)
+    value = np.where(second <= smooth, coarse, np.nan)
+    for axis in range(3):
+        n = value.shape[axis]
+        up = list(value.shape)
+        up[axis] = 2 * n - 1
+        out = np.empty(up)
+        even = [slice(None)] * 3
+        odd = [slice(None)] * 3
+        a = [slice(None)] * 3
+        b = [slice(None)] * 3
+        even[axis], odd[axis] = slice(0, None, 2), slice(1, None, 2)
+        a[axis], b[axis] = slice(0, -1), slice(1, None)
+        out[tuple(even)] = value
+        out[tuple(odd)] = 0.5 * (value[tuple(a)] + value[tuple(b)])
+        value = out
+    full = np.full(shape, np.nan)
+    full[: value.shape[0], : value.shape[1], : value.shape[2]] = value
+    return full.reshape(-1)
 
 
 def _distances(
