@@ -272,3 +272,56 @@ def test_closest_point_regions_match_brute_force():
     brute = np.min(np.linalg.norm(samples - P[:, None], axis=2), axis=1)
     assert np.all(np.sqrt(dist2) <= brute + 1e-12)
     assert np.all(brute - np.sqrt(dist2) < 0.03)  # the sampling's own resolution
+
+
+def test_lattice_interpolation_keeps_linear_fields_and_refuses_kinks():
+    """Step 2c: the coarse lattice (every other sample) interpolated trilinearly is exact on
+    a linear field; a kink between lattice samples, an unknown lattice sample and the
+    samples past the lattice's last plane are left out (NaN)."""
+    from usdgarment.body.distance_field import _interpolate_lattice
+
+    shape = (9, 10, 7)  # 10 samples along y: the last one lies past the lattice
+    ijk = np.stack(np.meshgrid(*[np.arange(n) for n in shape], indexing="ij"), axis=-1)
+    linear = (20.0 + ijk @ np.array([0.3, -0.5, 0.8])).reshape(-1)
+    got = _interpolate_lattice(linear, shape, 0.4)
+    known = ~np.isnan(got)
+    assert np.array_equal(known.reshape(shape)[:, :9], np.ones((9, 9, 7), bool))
+    assert not known.reshape(shape)[:, 9].any()
+    np.testing.assert_allclose(got[known], linear[known], atol=1e-12)
+
+    # |x - 5| has its kink at x = 5, between lattice samples 4 and 6: interpolating there
+    # would give 1 instead of 0; the cells next to it are refused, the others kept.
+    kink = (10.0 + np.abs(ijk[..., 0] - 5.0)).reshape(-1)
+    got = _interpolate_lattice(kink, shape, 0.4).reshape(shape)
+    assert np.isnan(got[5]).all()
+    fine = ~np.isnan(got)
+    np.testing.assert_allclose(got[fine], kink.reshape(shape)[fine], atol=1e-12)
+    assert fine[0].any()
+
+    unknown = linear.copy().reshape(shape)
+    unknown[4, 4, 4] = np.nan  # a lattice sample
+    got = _interpolate_lattice(unknown.reshape(-1), shape, 0.4).reshape(shape)
+    assert np.isnan(got[3:6, 3:6, 3:6]).all()
+    assert not np.isnan(got[0, 0, 0])
+
+
+def test_far_field_on_the_lattice_stays_accurate():
+    """Samples far from the surface (computed on the 2-voxel lattice and interpolated in
+    between, step 2) stay close to the exact distance, at the grid samples and in between."""
+    V, F = _sphere(radius=6.0, subdivisions=3)
+    df = DistanceField.from_mesh(V, F, VOXEL, margin=16.0)
+    rng = np.random.default_rng(5)
+    ijk = np.argwhere(np.abs(df.grid) > 5.0)
+    ijk = ijk[rng.choice(len(ijk), 2000, replace=False)]
+    X = df.origin + VOXEL * ijk
+    lo, hi = df.bounds
+    P = rng.uniform(lo, hi, (3000, 3))
+    P = P[np.linalg.norm(P, axis=1) > 12.0]
+    # Measured: p95 0.08, max 0.18 voxel at both (the seeds' error; without the lattice
+    # p95 0.10, max 0.25).
+    for error in (
+        np.abs(df.grid[tuple(ijk.T)] - _convex_signed(V, F, X)),
+        np.abs(df.sample(P) - _convex_signed(V, F, P)),
+    ):
+        assert np.percentile(error, 95) < 0.12 * VOXEL
+        assert error.max() < 0.3 * VOXEL

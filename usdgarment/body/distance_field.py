@@ -28,7 +28,7 @@ _SWEEPS = 3
 # Every sample up to this far (cm) beyond the band is computed (step 2b); farther out only
 # the coarse lattice is, and a sample between lattice samples is interpolated when the
 # lattice's second differences around it stay under _SMOOTH voxels (step 2d).
-_FINE = 5.0
+_FINE = 3.0
 _SMOOTH = 0.4
 # Query points interpolated at once.
 _CHUNK_POINTS = 1 << 16
@@ -347,17 +347,32 @@ class DistanceField:
        dilated by ``band`` voxels that lie within ``band`` voxels of its plane and of its
        bounding sphere (two cheap lower bounds of the distance: a third of the pairs go)
        and computes exact point-triangle distances (Ericson's closest-point walk), keeping
-       the minimum and the triangle per sample. Samples closer than ``band`` voxels to the
-       surface are then exact.
+       the minimum and the triangle per sample. Samples up to ``band`` voxels (1 by
+       default) from the surface are then exact.
     2. *Propagation.* ``scipy.ndimage.distance_transform_edt`` with ``return_indices`` gives
-       every other sample the triangle of its nearest band sample, and its exact distance to
-       that triangle is computed (an upper bound of the true distance). The nearest band
-       sample is not always the one whose triangle is nearest (up to 0.6 cm too far on the
-       mannequin), so samples within 10 cm of the band then run three sweeps in which each
-       adopts a face neighbour's triangle where that one is closer (only differing
-       triangles are tested, which keeps it cheap). Measured against libigl's exact
-       distances at grid samples on the mannequin: max 0.2 cm up to 10 cm from the
-       surface, p99 0.25 / max 0.7 cm farther out (where nothing is refined).
+       every other sample the triangle of its nearest band sample (its *seed*; an upper
+       bound of the distance). The nearest band sample is not always the one whose
+       triangle is nearest (up to 0.9 cm too far on the mannequin), so
+
+       a) samples up to 3 cm beyond the band run three sweeps in which each adopts a face
+          neighbour's triangle where that one is closer (only differing triangles are
+          tested, which keeps it cheap);
+       b) farther out only the *coarse lattice* (every other sample along each axis, a
+          2-voxel grid) does, among its lattice neighbours;
+       c) a sample between lattice samples is interpolated trilinearly from its lattice
+          cell where the lattice's largest second difference along an axis, over the
+          cell's corners, is at most 0.4 voxel (trilinear interpolation errs by about an
+          eighth of it where the field is smooth, half of it across a kink: the distance
+          to a surface is 1-Lipschitz and its level sets flatten with distance, about
+          ``h**2 / (8 d)`` at distance d for a cell of size h), which holds for about
+          90 % of the samples beyond the band on the mannequin;
+       d) the others (kinks between limbs, the lattice's last plane) run the sweeps of a)
+          up to 10 cm from the band, and farther out take the closer of their seed's and
+          their lattice cell's lowest and highest corners' triangles.
+
+       Measured against libigl's exact distances at every grid sample of the mannequin:
+       p95 0.07, max 0.8 cm (the base without the lattice: p95 0.11, max 0.75 cm), exact
+       in the band.
     3. *Sign*, robust to holes (a body mesh may be open at the eyes, mouth or neck) and to
        self-intersections (posed limbs, triangle soups):
        a) each band sample gets the sign of ``(x - q) . n`` where ``q`` is its closest
@@ -387,9 +402,10 @@ class DistanceField:
 
     Why not a library for the exact distances: ``trimesh.proximity.closest_point`` (an
     r-tree and a Python loop per point) managed about 540 points/s on the mannequin grid's
-    points, some 45 minutes for its 1.46 M samples; libigl's AABB tree is fast but a
-    benchmark-only dependency. The band pass needs about 1.5 M point-triangle pairs, the
-    refinement and the final pass another 2 M, all in numpy.
+    points, some 45 minutes for its 1.46 M samples; libigl's AABB tree
+    (``igl.point_mesh_squared_distance``) took 18 s for them and 0.5 s for the 23k samples
+    of a 4 cm lattice alone (queries far from the surface are its slow ones), more than
+    this whole construction on the same loaded machine.
 
     Sampling: :meth:`sample` interpolates the grid trilinearly, which adds up to about half a
     voxel where the distance has a kink (medial surfaces: between the legs, between arm and
