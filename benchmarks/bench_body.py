@@ -5,7 +5,8 @@ On the bundled MakeHuman mannequin (``rigs/makehuman.usd*``, read with
 tall (20,480 triangles) with two 3 cm "eye" holes; the figure ``mesh_is_mannequin`` says
 which (1 or 0).
 
-Figures: ``rig_load_s``; the distance field at 1 cm: ``df_build_s`` (best of two),
+Figures: ``rig_load_s``; the distance field at 1 cm: ``df_build_s`` (best of two) and
+``df_build_cpu_s`` (its CPU time over all threads, steadier on a shared machine),
 ``df_nx/ny/nz``, ``df_samples``; its error against libigl's exact signed distance
 (AABB tree, winding-number sign) at 5,000 uniform points in the grid box
 (``err_box_p50/p95/max_cm``) and 5,000 points within a few cm of the surface (surface
@@ -99,12 +100,14 @@ def bench_body():
     out["mesh_faces"] = int(F.shape[0])
     out["rig_load_s"] = load_s
 
-    times = []
+    times, cpu = [], []
     for _ in range(2):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         df = DistanceField.from_mesh(V, F, VOXEL)
         times.append(time.perf_counter() - t0)
+        cpu.append(time.process_time() - c0)
     out["df_build_s"] = min(times)
+    out["df_build_cpu_s"] = min(cpu)
     out["df_nx"], out["df_ny"], out["df_nz"] = df.shape
     out["df_samples"] = int(np.prod(df.shape))
 

@@ -22,13 +22,12 @@ logger = logging.getLogger(__name__)
 
 # Point-triangle pairs evaluated at once while rasterising the narrow band (memory bound).
 _CHUNK_PAIRS = 1 << 20
-# Samples up to this far (cm) beyond the exact band get neighbour sweeps (step 2), and how many.
-_REFINE = 10.0
+# Samples up to this far (cm) beyond the exact band get neighbour sweeps (step 2a), and how
+# many; farther out only the coarse lattice does (step 2b), and a sample between lattice
+# samples is interpolated when the lattice's second differences around it stay under
+# _SMOOTH voxels (step 2c).
+_FINE = 10.0
 _SWEEPS = 3
-# Every sample up to this far (cm) beyond the band is computed (step 2b); farther out only
-# the coarse lattice is, and a sample between lattice samples is interpolated when the
-# lattice's second differences around it stay under _SMOOTH voxels (step 2d).
-_FINE = 3.0
 _SMOOTH = 0.4
 # Query points interpolated at once.
 _CHUNK_POINTS = 1 << 16
@@ -347,14 +346,14 @@ class DistanceField:
        dilated by ``band`` voxels that lie within ``band`` voxels of its plane and of its
        bounding sphere (two cheap lower bounds of the distance: a third of the pairs go)
        and computes exact point-triangle distances (Ericson's closest-point walk), keeping
-       the minimum and the triangle per sample. Samples up to ``band`` voxels (1 by
+       the minimum and the triangle per sample. Samples up to ``band`` voxels (1.5 by
        default) from the surface are then exact.
     2. *Propagation.* ``scipy.ndimage.distance_transform_edt`` with ``return_indices`` gives
        every other sample the triangle of its nearest band sample (its *seed*; an upper
        bound of the distance). The nearest band sample is not always the one whose
        triangle is nearest (up to 0.9 cm too far on the mannequin), so
 
-       a) samples up to 3 cm beyond the band run three sweeps in which each adopts a face
+       a) samples up to 10 cm beyond the band run three sweeps in which each adopts a face
           neighbour's triangle where that one is closer (only differing triangles are
           tested, which keeps it cheap);
        b) farther out only the *coarse lattice* (every other sample along each axis, a
@@ -364,15 +363,16 @@ class DistanceField:
           cell's corners, is at most 0.4 voxel (trilinear interpolation errs by about an
           eighth of it where the field is smooth, half of it across a kink: the distance
           to a surface is 1-Lipschitz and its level sets flatten with distance, about
-          ``h**2 / (8 d)`` at distance d for a cell of size h), which holds for about
-          90 % of the samples beyond the band on the mannequin;
-       d) the others (kinks between limbs, the lattice's last plane) run the sweeps of a)
-          up to 10 cm from the band, and farther out take the closer of their seed's and
-          their lattice cell's lowest and highest corners' triangles.
+          ``h**2 / (8 d)`` at distance d for a cell of size h);
+       d) the others (kinks, the lattice's last plane) take the closer of their seed's
+          and their lattice cell's lowest and highest corners' triangles.
 
+       The garments' sketch samples the field up to 10 cm from the body and more, and
+       its developability figures (Table 1) react to small changes there: hence a)
+       reaches as far, and the band is 1.5 voxels wide.
        Measured against libigl's exact distances at every grid sample of the mannequin:
-       p95 0.07, max 0.8 cm (the base without the lattice: p95 0.11, max 0.75 cm), exact
-       in the band.
+       p95 0.049, max 0.36 cm (with every sample beyond 10 cm on its seed instead of b-d:
+       p95 0.111, max 0.745 cm); exact in the band.
     3. *Sign*, robust to holes (a body mesh may be open at the eyes, mouth or neck) and to
        self-intersections (posed limbs, triangle soups):
        a) each band sample gets the sign of ``(x - q) . n`` where ``q`` is its closest
@@ -468,7 +468,7 @@ class DistanceField:
         voxel: float = 1.0,
         *,
         margin: float = 10.0,
-        band: float = 1.0,
+        band: float = 1.5,
         seal: float = 1.5,
     ) -> DistanceField:
         """Signed distance field of the triangle mesh (V, F), sampled every ``voxel`` cm.
@@ -520,13 +520,13 @@ class DistanceField:
         gap = gap.reshape(-1) * voxel  # cm from the band
         K = _triangle_constants(V, F)
         dist = np.full(n_samples, np.nan)
-        # Step 2b: every sample up to _FINE cm from the band, refined among its neighbours.
+        # Step 2a: every sample up to _FINE cm from the band, refined among its neighbours.
         fine = max(_FINE, 2.0 * voxel)
         rows = np.flatnonzero((gap > 0) & (gap <= fine))
         dist[rows] = _refine(K, origin, voxel, shape, tri, rows, _SWEEPS)
-        # Step 2c: farther out, only every other sample along each axis (the coarse lattice),
-        # refined among its lattice neighbours; the samples between them interpolated where
-        # the field is smooth enough (step 2d).
+        # Step 2b: farther out, only every other sample along each axis (the coarse lattice),
+        # refined among its lattice neighbours; step 2c: the samples between them
+        # interpolated where the field is smooth enough.
         on_lattice = np.zeros(tuple(shape), dtype=bool)
         on_lattice[::2, ::2, ::2] = True
         on_lattice = on_lattice.reshape(-1)
@@ -536,22 +536,16 @@ class DistanceField:
         todo = ~on_lattice & (gap > fine)
         take = todo & ~np.isnan(interpolated)
         dist[take] = interpolated[take]
-        del interpolated, on_lattice
-        # The rest (kinks, curved parts, the lattice's last planes) as in step 2b, or only
-        # their seed triangle beyond _REFINE cm.
-        todo &= ~take
-        rows = np.flatnonzero(todo & (gap <= _REFINE))
-        dist[rows] = _refine(K, origin, voxel, shape, tri, rows, _SWEEPS)
-        rest = np.flatnonzero(todo & (gap > _REFINE))
+        # Step 2d: the rest (kinks, curved parts, the lattice's last planes) from the lattice.
+        rows = np.flatnonzero(todo & ~take)
         logger.debug(
-            "distance field: %d band, %d interpolated, %d refined late, %d seed only",
+            "distance field: %d band, %d interpolated, %d from lattice corners",
             int(exact.sum()),
             int(take.sum()),
             rows.size,
-            rest.size,
         )
-        del gap, todo, take
-        dist[rest] = _adopt_lattice(K, origin, voxel, shape, tri, rest)
+        del gap, todo, take, interpolated, on_lattice
+        dist[rows] = _adopt_lattice(K, origin, voxel, shape, tri, rows)
 
         # Step 3a on the band (and its distances from the closest points: exactly 0 on the
         # surface); every other sample is on its seed's side (the segment to its nearest

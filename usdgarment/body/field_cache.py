@@ -1,7 +1,7 @@
 """The mannequin's distance field computed once and kept on disk (content-addressed).
 
-Every garment made on one mannequin needs the same field (3-4 s at 1 cm for the MakeHuman
-body, a third of a shirt's ``process``). The cache key is a SHA-256 of the body's points
+Every garment made on one mannequin needs the same field (about a second at 1 cm for the
+MakeHuman body; ``df_build_s`` in ``benchmarks/bench_body.py``). The cache key is a SHA-256 of the body's points
 and triangles, the voxel size and the source of ``distance_field.py`` (a change to the
 algorithm makes new entries); an entry holds the grid exactly (float64), so a cached run
 writes byte-identical outputs. Entries are written to a temporary file and renamed, so
