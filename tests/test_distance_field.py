@@ -317,11 +317,11 @@ def test_far_field_on_the_lattice_stays_accurate():
     lo, hi = df.bounds
     P = rng.uniform(lo, hi, (3000, 3))
     P = P[np.linalg.norm(P, axis=1) > 12.0]
-    # Measured: p95 0.08, max 0.18 voxel at both (the seeds' error; without the lattice
-    # p95 0.10, max 0.25).
+    # Measured: p95 0.06, max 0.09 voxel at both (the seeds' error; with every sample
+    # beyond 10 cm on its seed triangle: p95 0.10, max 0.25).
     for error in (
         np.abs(df.grid[tuple(ijk.T)] - _convex_signed(V, F, X)),
         np.abs(df.sample(P) - _convex_signed(V, F, P)),
     ):
-        assert np.percentile(error, 95) < 0.12 * VOXEL
-        assert error.max() < 0.3 * VOXEL
+        assert np.percentile(error, 95) < 0.08 * VOXEL
+        assert error.max() < 0.15 * VOXEL
