@@ -1,5 +1,9 @@
-"""penetration: the independent inside check (Sec. 6.2) on a hand-computed box."""
+"""penetration: the independent inside check (Sec. 6.2) on a hand-computed box, and
+the pant leg's poses against the straightforward full check."""
 
+import json
+
+import igl
 import numpy as np
 import pytest
 import trimesh
@@ -33,3 +37,50 @@ def test_errors(box):
         penetration(np.zeros((0, 3)), V, F)
     with pytest.raises(ValueError, match="eps"):
         penetration(np.zeros((1, 3)), V, F, eps=-1.0)
+
+
+def _full(P, V, F, eps=0.3):
+    """The straightforward check: every point's exact distance and winding number."""
+    d2, _, _ = igl.point_mesh_squared_distance(P, V, F)
+    u = np.sqrt(np.maximum(d2, 0.0))
+    d = np.where(igl.fast_winding_number(V, F, P) >= 0.5, -u, u)
+    return int(np.count_nonzero(d < -eps)), float(d.min())
+
+
+@pytest.fixture(scope="module")
+def pantleg_poses(pantleg_outdir):
+    """The pant leg's folds in every pose (folds.usda) and the mannequin in the same poses."""
+    from pxr import Usd
+
+    from usdgarment._resources import resource_dir
+    from usdgarment.usd.scene import read_scene
+
+    body = read_scene(resource_dir("examples") / "pantleg" / "pantleg.usda").body
+    stage = Usd.Stage.Open(str(pantleg_outdir / "folds.usda"))
+    attr = stage.GetPrimAtPath("/Garment/Folds").GetAttribute("points")
+    times = attr.GetTimeSamples()
+    assert np.allclose(times, body.times)
+    points = [np.asarray(attr.Get(t), np.float64) for t in times]
+    return points, [np.asarray(V, np.float64) for V in body.posed_points], body.faces
+
+
+def test_the_check_of_every_pose_is_the_full_check(pantleg_poses, pantleg_outdir):
+    points, bodies, F = pantleg_poses
+    F64 = np.ascontiguousarray(F, np.int64)
+    # two poses pushed 1.5 cm into the body along the normals, so that the count and
+    # the negative minimum are exercised as well as the outside case
+    moved = []
+    for k, (P, V) in enumerate(zip(points, bodies, strict=True)):
+        if k in (1, 4):
+            _, _, C = igl.point_mesh_squared_distance(P, V, F64)
+            P = P + 1.5 * (C - P) / np.linalg.norm(C - P, axis=1, keepdims=True).clip(1e-9)
+        moved.append(P)
+    full = [_full(P, V, F64) for P, V in zip(moved, bodies, strict=True)]
+    assert full[1][0] > 0 and full[1][1] < -0.3  # the pushed poses are inside
+    got = [penetration(P, V, F) for P, V in zip(moved, bodies, strict=True)]
+    assert got == full  # exactly the same numbers
+    # process's report rows are the same check of the written poses
+    rows = json.loads((pantleg_outdir / "report.json").read_text())["poses"]
+    expect = [_full(P, V, F64) for P, V in zip(points, bodies, strict=True)]
+    assert [r["penetrating_vertices"] for r in rows] == [c for c, _ in expect]
+    assert [r["min_distance_cm"] for r in rows] == [round(m, 4) for _, m in expect]
