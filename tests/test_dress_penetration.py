@@ -67,20 +67,17 @@ def pantleg_poses(pantleg_outdir):
 def test_the_check_of_every_pose_is_the_full_check(pantleg_poses, pantleg_outdir):
     points, bodies, F = pantleg_poses
     F64 = np.ascontiguousarray(F, np.int64)
-    # two poses pushed 1.5 cm into the body along the normals, so that the count and
-    # the negative minimum are exercised as well as the outside case
-    moved = []
-    for k, (P, V) in enumerate(zip(points, bodies, strict=True)):
-        if k in (1, 4):
-            _, _, C = igl.point_mesh_squared_distance(P, V, F64)
-            P = P + 1.5 * (C - P) / np.linalg.norm(C - P, axis=1, keepdims=True).clip(1e-9)
-        moved.append(P)
-    full = [_full(P, V, F64) for P, V in zip(moved, bodies, strict=True)]
-    assert full[1][0] > 0 and full[1][1] < -0.3  # the pushed poses are inside
-    got = [penetration(P, V, F) for P, V in zip(moved, bodies, strict=True)]
-    assert got == full  # exactly the same numbers
-    # process's report rows are the same check of the written poses
+    # process's report rows are the check of the written poses
     rows = json.loads((pantleg_outdir / "report.json").read_text())["poses"]
     expect = [_full(P, V, F64) for P, V in zip(points, bodies, strict=True)]
     assert [r["penetrating_vertices"] for r in rows] == [c for c, _ in expect]
     assert [r["min_distance_cm"] for r in rows] == [round(m, 4) for _, m in expect]
+    # two poses pushed 1.5 cm into the body along the normals, so that the count and
+    # the negative minimum are exercised as well as the outside case
+    for k in (1, 4):
+        P, V = points[k], bodies[k]
+        _, _, C = igl.point_mesh_squared_distance(P, V, F64)
+        P = P + 1.5 * (C - P) / np.linalg.norm(C - P, axis=1, keepdims=True).clip(1e-9)
+        full = _full(P, V, F64)
+        assert full[0] > 0 and full[1] < -0.3  # the pushed pose is inside
+        assert penetration(P, V, F) == full  # exactly the same numbers

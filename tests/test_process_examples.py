@@ -26,9 +26,13 @@ TABLE_1 = set(PANELS) - {"longsleeve", "trouserleg"}
 
 @pytest.mark.slow
 @pytest.mark.parametrize("name", sorted(PANELS))
-def test_example_end_to_end(name, tmp_path):
-    out = tmp_path / name
-    report = process(resource_dir("examples") / name / f"{name}.usda", out, quiet=True)
+def test_example_end_to_end(name, tmp_path, request):
+    if name == "pantleg":  # the suite's one process of the pant leg (conftest), shared
+        out = request.getfixturevalue("pantleg_outdir")
+        report = json.loads((out / "report.json").read_text())
+    else:
+        out = tmp_path / name
+        report = process(resource_dir("examples") / name / f"{name}.usda", out, quiet=True)
     assert len(report["panels"]) == PANELS[name]
     for panel in report["panels"]:
         # the developable approximation always helps, and never by flipping the pattern
