@@ -14,7 +14,8 @@ frame's crate layer written, what ``usdgarment bake`` spends per frame); per pos
 ``<pose>_inside`` (fold vertices more than 3 mm inside the posed body) and
 ``<pose>_min_cm`` (smallest signed distance), from the independent check
 ``usdgarment.dress.penetration`` (exact distances to the posed body, winding-number sign),
-and ``check_s`` its total time.
+``check_s`` its total time, and ``check_distance_s`` and ``check_winding_s`` the time of
+its two libigl calls (AABB distances, fast winding numbers) run one after the other.
 
     python benchmarks/run.py --only dress
 """
@@ -84,6 +85,19 @@ def bench_dress():
         out[f"{body.pose_names[k]}_inside"] = count
         out[f"{body.pose_names[k]}_min_cm"] = dmin
     out["check_s"] = time.perf_counter() - t0
+    # Where the check's time goes: libigl's two calls, each with its own tree per pose
+    # (usdgarment.body.signed_distance), one after the other.
+    import igl
+
+    F = np.ascontiguousarray(body.faces, np.int64)
+    for name, call in (
+        ("check_distance_s", lambda P, V: igl.point_mesh_squared_distance(P, V, F)),
+        ("check_winding_s", lambda P, V: igl.fast_winding_number(V, F, P)),
+    ):
+        t0 = time.perf_counter()
+        for k, P in enumerate(posed):
+            call(np.ascontiguousarray(P, np.float64), np.ascontiguousarray(body.posed_points[k]))
+        out[name] = time.perf_counter() - t0
     return out
 
 

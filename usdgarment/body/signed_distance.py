@@ -7,13 +7,8 @@ generalised winding number (Jacobson et al. 2013; its fast approximation, Barill
 2018), not from the nearest face's normal, which is wrong inside such overlaps. libigl does
 the exact distance (AABB tree) and the winding number in C++: per pose it takes 0.2 s for
 12k points on the 27k-triangle mannequin, where building a 1 cm distance field of the posed
-body takes 2-3 s. The two are independent and libigl lets go of the GIL, and building
-each one's tree runs on one core: the distances run on a second thread while the
-winding numbers run on the caller's, which on two idle cores takes about the slower of
-the two instead of their sum (the numbers are the same either way).
+body takes 2-3 s.
 """
-
-from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -44,10 +39,8 @@ def signed_distance(
         raise ValueError("P and V must be finite")
     if len(P) == 0:
         return (np.zeros(0), np.zeros((0, 3))) if closest else np.zeros(0)
-    with ThreadPoolExecutor(1, thread_name_prefix="usdgarment-distance") as pool:
-        nearest = pool.submit(igl.point_mesh_squared_distance, P, V, F)
-        inside = igl.fast_winding_number(V, F, P) >= 0.5
-        d2, _, C = nearest.result()
+    d2, _, C = igl.point_mesh_squared_distance(P, V, F)
     unsigned = np.sqrt(np.maximum(d2, 0.0))
+    inside = igl.fast_winding_number(V, F, P) >= 0.5
     d = np.where(inside, -unsigned, unsigned).astype(np.float64)
     return (d, np.asarray(C, dtype=np.float64)) if closest else d
