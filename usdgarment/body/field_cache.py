@@ -1,10 +1,10 @@
 """The mannequin's distance field computed once and kept on disk (content-addressed).
 
-Every garment made on one mannequin needs the same field (about a second at 1 cm for the
-MakeHuman body; ``df_build_s`` in ``benchmarks/bench_body.py``). The cache key is a SHA-256 of the body's points
-and triangles, the voxel size and the source of ``distance_field.py`` (a change to the
-algorithm makes new entries); an entry holds the grid exactly (float64), so a cached run
-writes byte-identical outputs. Entries are written to a temporary file and renamed, so
+Every garment made on one mannequin needs the same field (``df_build_s`` in
+``benchmarks/bench_body.py`` for the MakeHuman body at 1 cm). The cache key is a SHA-256 of
+the body's points and triangles, the voxel size and the source of ``distance_field.py`` (a
+change to the algorithm makes new entries); an entry holds the grid exactly (float64), so
+a cached run writes byte-identical outputs. Entries are written to a temporary file and renamed, so
 parallel farm jobs sharing a cache folder never read half an entry; a cache that cannot
 be read or written only costs the time (a warning in the log).
 """
