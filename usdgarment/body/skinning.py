@@ -11,7 +11,9 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from usdgarment.body.distance_field import _closest_points, _validate_mesh, _validate_points
+from usdgarment.geometry.triangles import closest_points as _closest_points
+from usdgarment.geometry.triangles import validate_mesh as _validate_mesh
+from usdgarment.geometry.triangles import validate_points as _validate_points
 
 
 def _validate_influences(

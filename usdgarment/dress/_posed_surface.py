@@ -24,15 +24,13 @@ from numpy.typing import NDArray
 from pykdtree.kdtree import KDTree
 from scipy.spatial import cKDTree
 
-from usdgarment.body.distance_field import (
-    _EDGE_AB,
-    _EDGE_BC,
-    _EDGE_CA,
-    _VERT_A,
-    _VERT_C,
-    _closest_on_triangles,
-    _triangle_constants,
-)
+from usdgarment.geometry.triangles import EDGE_AB as _EDGE_AB
+from usdgarment.geometry.triangles import EDGE_BC as _EDGE_BC
+from usdgarment.geometry.triangles import EDGE_CA as _EDGE_CA
+from usdgarment.geometry.triangles import VERT_A as _VERT_A
+from usdgarment.geometry.triangles import VERT_C as _VERT_C
+from usdgarment.geometry.triangles import closest_on_triangles as _closest_on_triangles
+from usdgarment.geometry.triangles import triangle_constants as _triangle_constants
 
 # pykdtree's queries run on GNU OpenMP threads, whose pool does not survive a fork (a
 # child's first query would hang): a process forked from one that has posed a garment uses
