@@ -349,7 +349,17 @@ class Dressing:
         self._attach_w2 = (
             np.ones(self.n_vertices) if sq is None else np.asarray(sq.sum(axis=1)).ravel()
         )
-        V0 = self._evaluate(self._c_posed_rest)
+        # The rest spline through the control points strays from the developable surface
+        # where the grid is coarse for its curvature or skewed (a sleeve cap: up to 5 cm,
+        # the cloth 1.1-1.2 times its pattern area at rest). Each refined vertex keeps the
+        # difference to its own pattern place on the surface as a detail, carried per pose
+        # by its blended skinning transform (step 3).
+        lifted = np.concatenate(
+            [lift_control_grid(pt, m.uv) for pt, m in zip(self.patterns, self.meshes, strict=True)]
+        )
+        detail = lifted - self._evaluate(self._c_rest)
+        self._detail = detail if self._weld is None else self._weld @ detail
+        V0 = self._evaluate(self._c_posed_rest) + self._detail
         self.rest_points = V0
         self._v_grad = field.gradient(V0)
         self._v_idx, self._v_w = self._transfer(V0, self.vertex_offsets)
@@ -804,6 +814,7 @@ class Dressing:
             # it moves are asked again in step 5.
             jobs["screen"] = submit(self._screen_query, jobs["tree"], V)
         L, t, Linv = jobs["frames"].result()
+        V = V + np.einsum("nj,nji->ni", self._detail, L)
         V, moved = self._rest_push(V, L, t, Linv)
         overlaps = True
         if self.posed_pass:
