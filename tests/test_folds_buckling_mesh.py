@@ -320,3 +320,29 @@ def test_stacked_meshes_evaluate_as_each_alone():
         BucklingMesh.stack([a, b])
     with pytest.raises(ValueError, match="control_points"):
         a.evaluate_many(np.zeros((5, 7, 3)))
+
+
+def _area(V, F):
+    a, b, c = V[F[:, 0]], V[F[:, 1]], V[F[:, 2]]
+    return 0.5 * np.linalg.norm(np.cross(b - a, c - a), axis=1).sum()
+
+
+def test_keep_area_caps_twist_folds_by_the_area_a_patch_lost():
+    """A plane sheared with its area kept (x += 0.4 y): the twist mode throws folds that
+    add cloth (more than 1.05 times the rest area); with ``keep_area`` it adds none.
+    Sheared and compressed to 0.8 of its area, the capped mesh still throws twist folds,
+    no higher than the uncapped ones."""
+    R = _plane(nr=9, nc=9, dx=1.0, dy=1.0)
+    A0 = _area(BucklingMesh(R, subdiv=3).evaluate(R), BucklingMesh(R, subdiv=3).faces)
+    sheared = R.copy()
+    sheared[..., 0] += 0.4 * sheared[..., 1]
+    free, capped = BucklingMesh(R, subdiv=3), BucklingMesh(R, subdiv=3, keep_area=True)
+    assert np.abs(free.evaluate_modes(sheared).beta).max() > 0.1
+    assert _area(free.evaluate(sheared), free.faces) > 1.05 * A0
+    assert np.abs(capped.evaluate_modes(sheared).beta).max() < 1e-9
+    assert abs(_area(capped.evaluate(sheared), capped.faces) / A0 - 1.0) < 0.01
+    squeezed = sheared.copy()
+    squeezed[..., 0] *= 0.8
+    beta = np.abs(capped.evaluate_modes(squeezed).beta)
+    assert beta.max() > 0.05
+    assert np.all(beta <= np.abs(free.evaluate_modes(squeezed).beta) + 1e-12)

@@ -305,7 +305,8 @@ class Dressing:
             rest[q][:, d] = mean
         self.rest_controls = rest
         self.meshes = [
-            BucklingMesh(R, g.uv, subdiv=subdiv) for R, g in zip(rest, self.grids, strict=True)
+            BucklingMesh(R, g.uv, subdiv=subdiv, keep_area=True)
+            for R, g in zip(rest, self.grids, strict=True)
         ]
         self._stacks = BucklingMesh.stacks(self.meshes)
         self._c_normals = np.concatenate([m.rest_normals.reshape(-1, 3) for m in self.meshes])

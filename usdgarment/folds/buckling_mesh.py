@@ -185,6 +185,11 @@ class BucklingMesh:
         paper applies it once to a coarser mesh; with ``subdiv = 6`` (12 x 12 quads per
         patch) two passes round the creases about as much.
     tension_gain : k of the tension law ``tau = clip(k (d / d_rest - 1), -0.5, 1)``.
+    keep_area : cap the twist folds (step 3) so that they give a patch back at most the
+        area it lost: the length ratio across the folds is at most the patch's rest over
+        current area (parallelogram of its diagonals), so a patch sheared with its threads
+        kept (a raised arm's sleeve cap, area kept) does not fold into more cloth than it
+        has; compression still folds.
 
     Attributes
     ----------
@@ -211,6 +216,7 @@ class BucklingMesh:
         subdiv: int = 6,
         smoothing_passes: int = 2,
         tension_gain: float = 1.0,
+        keep_area: bool = False,
     ):
         R = np.asarray(rest_points, dtype=np.float64)
         if R.ndim != 3 or R.shape[2] != 3:
@@ -235,6 +241,7 @@ class BucklingMesh:
         self.subdiv = s
         self.smoothing_passes = int(smoothing_passes)
         self.tension_gain = float(tension_gain)
+        self.keep_area = bool(keep_area)
         self.length_iterations = 4
         self.control_shape = (nr, nc)
         self.n_patches = ((nr - 1) // 2, nc // 2 if periodic else (nc - 1) // 2)
@@ -483,6 +490,7 @@ class BucklingMesh:
         Rf = self._rest.reshape(-1, 3)
         self._dA0 = _norm(Rf[nd[3]] - Rf[nd[7]])
         self._dB0 = _norm(Rf[nd[1]] - Rf[nd[9]])
+        self._S0 = 0.5 * _norm(_cross(Rf[nd[3]] - Rf[nd[7]], Rf[nd[1]] - Rf[nd[9]]))
         pr, pc = self.n_patches
         nc = self.control_shape[1]
         rr = 2 * (np.arange(pr * pc) // pc)
@@ -691,6 +699,9 @@ class BucklingMesh:
         ok = (nU > _EPS) & (nV > _EPS) & (dA > _EPS) & (dB > _EPS)
         ratio = np.where(theta > 0, eA / np.maximum(eB, _EPS), eB / np.maximum(eA, _EPS))
         ratio = np.sqrt(np.maximum(ratio, 1.0))
+        if self.keep_area:
+            S = 0.5 * _norm(_cross(dA_vec, dB_vec))
+            ratio = np.minimum(ratio, np.maximum(self._S0 / np.maximum(S, _EPS), 1.0))
         spacing = np.where(
             theta > 0,
             _norm(_cross(dA_vec, np.take(Pf, nd[9], axis=-2) - np.take(Pf, nd[7], axis=-2)))
@@ -724,6 +735,7 @@ class BucklingMesh:
         "_Lv0_patch",
         "_dA0",
         "_dB0",
+        "_S0",
         "_N0",
         "_m0",
     )
@@ -736,6 +748,7 @@ class BucklingMesh:
             self.smoothing_passes,
             self.tension_gain,
             self.length_iterations,
+            self.keep_area,
         )
 
     @classmethod
