@@ -239,3 +239,45 @@ def test_elbow_bend_buckles_the_sleeve_over_several_rows(shirt, shirt_made):
     assert spread > 0.25 and spread > 1.5 * alone, (spread, alone)
     # The rig's rest pose is the bind pose to 2.4e-5 (its matrices), so 1e-4 cm.
     np.testing.assert_allclose(dr.pose(0), plain.pose(0), atol=1e-4)
+
+
+# Per bundled example: (lowest, highest) panel area / pattern area and the longest fold
+# edge over its pattern length reached in any pose of the rig, with margin (the figures
+# and how they were measured: docs/dress/README.md). At rest every panel is within 3 %.
+_THREADS = {
+    "shirt": (0.95, 1.9, 40.0),
+    "longsleeve": (0.95, 1.45, 36.0),
+    "skirt": (0.92, 1.12, 10.0),
+    "skirt_nodarts": (0.92, 1.13, 7.0),
+    "miniskirt": (0.85, 1.13, 9.0),
+    "pantleg": (0.95, 1.1, 13.0),
+    "trouserleg": (0.95, 1.12, 12.5),
+    "bra": (0.95, 1.06, 9.0),
+}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", sorted(_THREADS))
+def test_cloth_keeps_its_threads_in_every_pose(name):
+    """Every panel's fold-mesh area over its pattern area within 0.97-1.03 at rest and
+    within the example's bounds in every pose; no fold edge longer than the example's
+    bound times its pattern length."""
+    from usdgarment.dress import shot_metrics as sm
+    from usdgarment.output import dressing_of, patterns_of
+    from usdgarment.pipeline import run
+
+    path = resource_dir("examples") / name / f"{name}.usda"
+    if not path.exists():
+        pytest.skip(f"{name} example not built")
+    result = run(path)
+    patterns, _ = patterns_of(result)
+    dr = dressing_of(result, patterns, None)
+    lo, hi, edge = _THREADS[name]
+    for k, pose in enumerate(result.body.pose_names):
+        V = dr.pose(k)
+        a = sm.area_ratios(V, dr.faces, dr.pattern_uv, dr.panel_of_face)
+        e = sm.edge_ratios(V, dr.faces, dr.pattern_uv).max()
+        if pose == "rest":
+            assert np.all(np.abs(a - 1.0) < 0.03), (pose, a)
+        assert lo <= a.min() and a.max() <= hi, (pose, a)
+        assert e <= edge, (pose, e)

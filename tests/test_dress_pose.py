@@ -275,3 +275,21 @@ def test_frames_do_not_depend_on_other_frames(dressing, posed):
     d2 = pickle.loads(pickle.dumps(dressing))
     for k in reversed(range(dressing.n_poses)):
         np.testing.assert_array_equal(d2.pose(k), posed[k])
+
+
+def test_rest_fold_vertices_lie_on_their_pattern_places(loose):
+    """At rest, clear of the body, every fold vertex is the lift of its own pattern
+    coordinates onto the developable panel (the spline through the control points alone
+    strays from it where the grid is coarse), so each panel has its pattern's area. (Border
+    vertices follow the seam they are welded or attached to.)"""
+    from usdgarment.dress import shot_metrics as sm
+    from usdgarment.dress.to_3d import lift_control_grid
+
+    d, _ = loose
+    for i, pt in enumerate(d.patterns):
+        NR, NC = d.meshes[i].grid_shape
+        inner = (d.vertex_offsets[i] + np.arange(NR * NC).reshape(NR, NC))[1:-1, 1:-1].ravel()
+        lifted = lift_control_grid(pt, d.pattern_uv[inner])
+        np.testing.assert_allclose(d.rest_points[inner], lifted, atol=1e-6)
+    ratios = sm.area_ratios(d.rest_points, d.faces, d.pattern_uv, d.panel_of_face)
+    assert np.all(np.abs(ratios - 1.0) < 0.01), ratios
