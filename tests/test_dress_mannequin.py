@@ -245,13 +245,13 @@ def test_elbow_bend_buckles_the_sleeve_over_several_rows(shirt, shirt_made):
 # edge over its pattern length reached in any pose of the rig, with margin (the figures
 # and how they were measured: docs/dress/README.md). At rest every panel is within 3 %.
 _THREADS = {
-    "shirt": (0.95, 1.9, 40.0),
-    "longsleeve": (0.95, 1.45, 36.0),
+    "shirt": (0.95, 1.85, 40.0),
+    "longsleeve": (0.95, 1.45, 22.0),
     "skirt": (0.92, 1.12, 10.0),
     "skirt_nodarts": (0.92, 1.13, 7.0),
-    "miniskirt": (0.85, 1.13, 9.0),
+    "miniskirt": (0.85, 1.12, 6.0),
     "pantleg": (0.95, 1.1, 13.0),
-    "trouserleg": (0.95, 1.12, 12.5),
+    "trouserleg": (0.95, 1.12, 11.0),
     "bra": (0.95, 1.06, 9.0),
 }
 

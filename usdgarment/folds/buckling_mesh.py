@@ -654,7 +654,9 @@ class BucklingMesh:
         odd = self._odd_cols
         left, right = np.take(P, self._jl[odd], axis=-2), np.take(P, self._jr[odd], axis=-2)
         d = _norm(right - left)
-        Nodd = np.take(Nc, odd, axis=-2)
+        # Along the reference normal where one is given: the control mesh's own turns fast
+        # where it crumples (an armpit), and the rise, up to half a thread, with it.
+        Nodd = np.take(Nc if normals is None else normals, odd, axis=-2)
         h_now = np.einsum("...k,...k->...", np.take(P, odd, axis=-2) - 0.5 * (left + right), Nodd)
         h_new = np.sqrt(np.maximum(0.25 * (self._L0_mid**2 - d**2), 0.0))
         delta = np.maximum(h_new - h_now, 0.0)
