@@ -204,6 +204,7 @@ def test_a_bad_stroke_gets_its_message_next_to_it(editor, tmp_path):
     driver.save_screenshot(str(tmp_path / "note.png"))  # to look at when it fails
 
 
+@pytest.mark.slow
 def test_draw_a_skirt_save_and_process(editor, tmp_path):
     session, driver = editor
     (ref,) = read_sketches(ROOT / "examples" / "skirt_nodarts" / "skirt_nodarts.usda")

@@ -44,7 +44,7 @@ def test_split_work_is_the_same_bit_for_bit(monkeypatch):
 
     from usdgarment.develop._mesh import face_normals, ring_matrix
 
-    D = importlib.import_module("usdgarment.body.distance_field")
+    D = importlib.import_module("usdgarment.geometry.triangles")
     L = importlib.import_module(
         "usdgarment.develop.local_fit"
     )  # the package re-exports a function of that name
@@ -52,12 +52,12 @@ def test_split_work_is_the_same_bit_for_bit(monkeypatch):
     rng = np.random.default_rng(0)
     V = rng.normal(size=(300, 3)) * 10
     F = rng.integers(0, 300, (500, 3))
-    K = D._triangle_constants(V, F)
+    K = D.triangle_constants(V, F)
     P = rng.normal(size=(5000, 3)) * 10
     tri = rng.integers(0, 500, 5000)
     monkeypatch.setattr(D, "_PARALLEL_PAIRS", 1000)
     monkeypatch.setattr(L, "_PARALLEL_ROWS", 100)
-    _same_in_1_and_4_threads(monkeypatch, lambda: D._closest_on_triangles(P, tri, K))
+    _same_in_1_and_4_threads(monkeypatch, lambda: D.closest_on_triangles(P, tri, K))
 
     import trimesh
 
