@@ -46,6 +46,8 @@ from pathlib import Path
 
 import numpy as np
 
+from usdgarment.body.mannequin import axis_angle, vec_roll_to_mat3  # the same bone frames
+
 ANNY_REQUIREMENT = "anny==0.6.2"
 ANNY_WHEEL_SHA256 = "bad70bdc2be0dfa9880d60129c3a1339678f08f493184f637dc2825c3e27b8d2"
 RIG = "game_engine"
@@ -117,34 +119,6 @@ def triangulate_quads(V: np.ndarray, Q: np.ndarray) -> np.ndarray:
     t02 = np.stack([Q[:, [0, 1, 2]], Q[:, [0, 2, 3]]], axis=1)
     t13 = np.stack([Q[:, [0, 1, 3]], Q[:, [1, 2, 3]]], axis=1)
     return np.where(use02[:, None, None], t02, t13).reshape(-1, 3)
-
-
-def axis_angle(axis: np.ndarray, angle: float) -> np.ndarray:
-    """Rotation matrix (column vectors) about unit ``axis`` by ``angle`` radians."""
-    x, y, z = axis / np.linalg.norm(axis)
-    c, s = np.cos(angle), np.sin(angle)
-    K = np.array([[0, -z, y], [z, 0, -x], [-y, x, 0]])
-    return np.eye(3) + s * K + (1 - c) * (K @ K)
-
-
-def vec_roll_to_mat3(vec: np.ndarray, roll: float) -> np.ndarray:
-    """Blender's bone frame (columns X, Y=bone, Z) for a bone vector and roll, Z-up frame."""
-    x, y, z = vec / np.linalg.norm(vec)
-    theta = 1.0 + y
-    theta_alt = x * x + z * z
-    if theta > 1e-5 or theta_alt > 1e-9:
-        if theta <= 1e-5:
-            theta = theta_alt * 0.5 + theta_alt * theta_alt * 0.125
-        b = np.array(
-            [
-                [1 - x * x / theta, x, -x * z / theta],
-                [-x, y, -z],
-                [-x * z / theta, z, 1 - z * z / theta],
-            ]
-        )
-    else:
-        b = np.diag([-1.0, -1.0, 1.0])
-    return axis_angle(np.array([x, y, z]), roll) @ b
 
 
 def euler_xyz(rx: float, ry: float, rz: float) -> np.ndarray:

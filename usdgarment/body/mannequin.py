@@ -100,14 +100,15 @@ def load_shape_space(path: str | Path | None = None) -> ShapeSpace:
         )
 
 
-def _axis_angle(axis: NDArray, angle: float) -> NDArray[np.float64]:
+def axis_angle(axis: NDArray, angle: float) -> NDArray[np.float64]:
+    """Rotation matrix (column vectors) about ``axis`` by ``angle`` radians (Rodrigues)."""
     x, y, z = axis / np.linalg.norm(axis)
     c, s = np.cos(angle), np.sin(angle)
     K = np.array([[0, -z, y], [z, 0, -x], [-y, x, 0]])
     return np.eye(3) + s * K + (1 - c) * (K @ K)
 
 
-def _vec_roll_to_mat3(vec: NDArray, roll: float) -> NDArray[np.float64]:
+def vec_roll_to_mat3(vec: NDArray, roll: float) -> NDArray[np.float64]:
     """Blender's bone frame (columns X, Y = bone, Z) for a bone vector and roll (Z up)."""
     x, y, z = vec / np.linalg.norm(vec)
     theta = 1.0 + y
@@ -124,7 +125,7 @@ def _vec_roll_to_mat3(vec: NDArray, roll: float) -> NDArray[np.float64]:
         )
     else:
         b = np.diag([-1.0, -1.0, 1.0])
-    return _axis_angle(np.array([x, y, z]), roll) @ b
+    return axis_angle(np.array([x, y, z]), roll) @ b
 
 
 def bone_frames(heads: ArrayLike, tails: ArrayLike, rolls: ArrayLike) -> NDArray[np.float64]:
@@ -134,7 +135,7 @@ def bone_frames(heads: ArrayLike, tails: ArrayLike, rolls: ArrayLike) -> NDArray
     T = np.asarray(tails, np.float64)
     M = np.zeros((len(H), 4, 4))
     for i, roll in enumerate(np.asarray(rolls, np.float64)):
-        R = _C @ _vec_roll_to_mat3(_C.T @ (T[i] - H[i]), float(roll))
+        R = _C @ vec_roll_to_mat3(_C.T @ (T[i] - H[i]), float(roll))
         M[i, :3, :3] = R.T
     M[:, 3, :3] = H
     M[:, 3, 3] = 1.0
