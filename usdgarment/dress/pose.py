@@ -64,7 +64,7 @@ pose (Sec. 6.2):
    ramp's reach plus 0.5 mm above the tangent plane of their nearest body vertex); each
    of those gets its exact local signed distance (closest point on the one-rings of its
    two nearest body vertices, angle-weighted pseudonormal sign: :class:`_PosedSurface`)
-   and moves out along the pseudonormal by the same smooth ramp, capped (up to three
+   and moves out along the pseudonormal by the same smooth ramp, capped (up to four
    rounds, each on what the last moved); no vertex snaps to a closest point. (The
    pseudonormal still turns over where a vertex crosses the middle of a thin part, a
    swinging hand passing through the shirt's side: the cap bounds that jump.) A vertex caught in
@@ -143,6 +143,7 @@ _ANCHOR = 0.002
 # (deeper "inside" in rest space is mostly inverse skinning's error; step 5 checks the
 # posed body itself).
 _PUSH_CAP = 1.5
+_POSED_ROUNDS = 4  # step 5's rounds, each on what the last one moved
 _REQUERY_CM = 0.5  # step 4 moves beyond which step 5's screen asks the k-d tree again
 _SEAM_REACH = 3.0  # times the attach tolerance, for border vertices sewn to that panel
 
@@ -961,7 +962,7 @@ class Dressing:
         nearest = S.nearest(V[idx], 2, self._posed_reach)[1]
         overlaps = False
         c, w = self.clearance, self._ramp_width
-        for _ in range(3):
+        for _ in range(_POSED_ROUNDS):
             if len(idx) == 0:
                 break
             d, _, N = S.signed_distance(V[idx], k=2, nearest=nearest)
