@@ -211,34 +211,12 @@ def test_a_metres_z_up_stage_gives_the_same_garment(tmp_path, name):
     """The example written as a real stage in metres, Z up (body and strokes through the
     USD writers, read back through the unit and axis conversion): the same faces per panel
     and Table 1's "before" (L2 - 1) within 1 %."""
-    from pxr import UsdGeom
+    from example_copies import metres_z_up_copy
 
     import usdgarment as ug
-    from usdgarment.usd import read_body
-    from usdgarment.usd.read_sketch import read_sketches
-    from usdgarment.usd.write_body import write_body_stage
-    from usdgarment.usd.write_sketch import write_sketch
 
     src = ug.example(name)
-    body = read_body(src)
-    (sk,) = read_sketches(src)
-    copy = tmp_path / f"{name}_m_zup.usda"
-    stage = write_body_stage(
-        copy, body, poses=(), root="/Mannequin", meters_per_unit=1.0, up_axis="Z"
-    )
-    UsdGeom.Scope.Define(stage, "/Sketches")
-    write_sketch(
-        stage,
-        f"/Sketches/{name}",
-        [(s.prim.rsplit("/", 1)[-1], s.kind, s.side, s.points, s.pin) for s in sk.strokes],
-        body="/Mannequin",
-        fabric=sk.fabric,
-        iterations=0,
-        wrap=sk.wrap,
-        offset_cm=sk.offset,
-        edge_length_cm=sk.edge_length,
-    )
-    stage.GetRootLayer().Save()
+    copy = metres_z_up_copy(name, tmp_path, iterations=0)
     assert 'upAxis = "Z"' in copy.read_text()
     a = ug.make_garment(ug.load(src), iterations=0).table1
     b = ug.make_garment(ug.load(copy), iterations=0).table1

@@ -160,34 +160,14 @@ def test_a_metres_z_up_copy_of_an_example_gets_its_body_on_the_garment(tmp_path)
     """The pant leg example rewritten in metres, Z up (body and sketch, rest pose only):
     ``process`` reads it in cm, Y up, and its scene.usda puts the body back there, round the
     garment; the copy at the stage's own scale would be 100 times too small and lying."""
+    from example_copies import metres_z_up_copy
     from scipy.spatial import cKDTree
 
     from usdgarment._resources import resource_dir
     from usdgarment.pipeline import process
-    from usdgarment.usd.read_sketch import read_sketches
-    from usdgarment.usd.write_sketch import write_sketch
 
-    src = resource_dir("examples") / "pantleg" / "pantleg.usda"
-    body = read_body(src)
-    (sketch,) = read_sketches(src)
-    copy = tmp_path / "pantleg_m_zup.usda"
-    stage = write_body_stage(
-        copy, body, poses=(), root="/Mannequin", meters_per_unit=1.0, up_axis="Z"
-    )
-    UsdGeom.Scope.Define(stage, "/Sketches")
-    strokes = [(Path(s.prim).name, s.kind, s.side, s.points, s.pin) for s in sketch.strokes]
-    write_sketch(
-        stage,
-        "/Sketches/pantleg",
-        strokes,
-        body="/Mannequin",
-        fabric=sketch.fabric,
-        iterations=2,
-        wrap=sketch.wrap,
-        offset_cm=sketch.offset,
-        edge_length_cm=sketch.edge_length,
-    )
-    stage.GetRootLayer().Save()
+    body = read_body(resource_dir("examples") / "pantleg" / "pantleg.usda")
+    copy = metres_z_up_copy("pantleg", tmp_path, iterations=2)
     assert 'upAxis = "Z"' in copy.read_text()
 
     out = tmp_path / "out"
