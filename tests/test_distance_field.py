@@ -244,7 +244,7 @@ def test_lattice_interpolation_keeps_linear_fields_and_refuses_kinks():
     """Step 2c: the coarse lattice (every other sample) interpolated trilinearly is exact on
     a linear field; a kink between lattice samples, an unknown lattice sample and the
     samples past the lattice's last plane are left out (NaN)."""
-    from usdgarment.body.distance_field import _interpolate_lattice
+    from usdgarment.body.field_build import _interpolate_lattice
 
     shape = (9, 10, 7)  # 10 samples along y: the last one lies past the lattice
     ijk = np.stack(np.meshgrid(*[np.arange(n) for n in shape], indexing="ij"), axis=-1)

@@ -1,12 +1,11 @@
 """The mannequin's distance field computed once and kept on disk (content-addressed).
 
-Every garment made on one mannequin needs the same field (``df_build_s`` in
-``benchmarks/bench_body.py`` for the MakeHuman body at 1 cm). The cache key is a SHA-256 of
-the body's points and triangles, the voxel size and the source of ``distance_field.py`` (a
-change to the algorithm makes new entries); an entry holds the grid exactly (float64), so
-a cached run writes byte-identical outputs. Entries are written to a temporary file and renamed, so
-parallel farm jobs sharing a cache folder never read half an entry; a cache that cannot
-be read or written only costs the time (a warning in the log).
+Every garment made on one mannequin needs the same field. The cache key is a SHA-256 of the
+body's points and triangles, the voxel size and the source of the modules that build the
+field (a change to the algorithm makes new entries); an entry holds the grid exactly
+(float64), so a cached run writes byte-identical outputs. Entries are written to a
+temporary file and renamed, so parallel farm jobs sharing a cache folder never read half
+an entry; a cache that cannot be read or written only costs the time (a warning in the log).
 """
 
 from __future__ import annotations
@@ -19,8 +18,9 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from usdgarment._files import replacing
-from usdgarment.body import distance_field as _field_module
+from usdgarment.body import distance_field, field_build, triangle_search
 from usdgarment.body.distance_field import DistanceField
+from usdgarment.geometry import triangles
 
 log = logging.getLogger(__name__)
 
@@ -41,7 +41,8 @@ def cached_distance_field(
     V = np.ascontiguousarray(V, dtype=np.float64)
     F = np.ascontiguousarray(F, dtype=np.int64)
     key = hashlib.sha256()
-    key.update(Path(_field_module.__file__).read_bytes())
+    for module in (distance_field, field_build, triangle_search, triangles):
+        key.update(Path(module.__file__).read_bytes())
     key.update(repr((V.shape, F.shape, float(voxel))).encode())
     key.update(V.tobytes())
     key.update(F.tobytes())
