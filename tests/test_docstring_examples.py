@@ -11,6 +11,7 @@ MODULES = [
     "usdgarment.sketch.strokes",
     "usdgarment.metrics",
     "usdgarment.geometry.polyline",
+    "usdgarment.geometry.mesh",
 ]
 
 

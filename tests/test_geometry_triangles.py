@@ -2,14 +2,11 @@
 (usdgarment.geometry.triangles)."""
 
 import numpy as np
-import pytest
 
 from usdgarment.geometry.triangles import (
     FACE,
     closest_on_triangles,
     triangle_constants,
-    validate_mesh,
-    validate_points,
 )
 
 
@@ -39,15 +36,3 @@ def test_closest_point_regions_match_brute_force():
     brute = np.min(np.linalg.norm(samples - P[:, None], axis=2), axis=1)
     assert np.all(np.sqrt(dist2) <= brute + 1e-12)
     assert np.all(brute - np.sqrt(dist2) < 0.03)  # the sampling's own resolution
-
-
-def test_validation_names_what_is_wrong():
-    V = np.zeros((3, 3))
-    F = np.array([[0, 1, 2]])
-    assert validate_mesh(V, F)[1].dtype == np.int64
-    with pytest.raises(ValueError, match="outside"):
-        validate_mesh(V, np.array([[0, 1, 3]]))
-    with pytest.raises(ValueError, match="integer"):
-        validate_mesh(V, F.astype(float))
-    with pytest.raises(ValueError, match="NaN"):
-        validate_points(np.full((2, 3), np.nan))

@@ -21,7 +21,13 @@ Public functions: ``l2_stretch``, ``linf_stretch``, ``l2_shear``, ``angle_error`
 """
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
+
+from usdgarment.geometry.mesh import corner_angles
+from usdgarment.geometry.mesh import signed_areas as _signed_area_2d
+from usdgarment.geometry.mesh import triangle_areas as _area_3d
+from usdgarment.geometry.mesh import validate_faces as _check_faces
+from usdgarment.geometry.mesh import validate_points as _check_points
 
 __all__ = [
     "angle_error",
@@ -34,27 +40,6 @@ __all__ = [
 ]
 
 
-def _check_faces(F: ArrayLike, n: int | None) -> NDArray[np.int64]:
-    Fa = np.asarray(F)
-    if Fa.ndim != 2 or Fa.shape[1] != 3 or len(Fa) == 0:
-        raise ValueError(f"F must be a non-empty (m,3) integer array, got shape {Fa.shape}")
-    if not np.issubdtype(Fa.dtype, np.integer):
-        raise ValueError(f"F must hold integers, got dtype {Fa.dtype}")
-    Fa = Fa.astype(np.int64)
-    if Fa.min() < 0 or (n is not None and Fa.max() >= n):
-        raise ValueError(f"F indexes vertices outside [0, {n}): range [{Fa.min()}, {Fa.max()}]")
-    return Fa
-
-
-def _check_points(P: ArrayLike, name: str, dim: int) -> NDArray[np.float64]:
-    Pa = np.asarray(P, dtype=np.float64)
-    if Pa.ndim != 2 or Pa.shape[1] != dim:
-        raise ValueError(f"{name} must be an (n,{dim}) array, got shape {Pa.shape}")
-    if not np.all(np.isfinite(Pa)):
-        raise ValueError(f"{name} holds NaN or infinite values")
-    return Pa
-
-
 def _inputs(V, F, UV):
     V = _check_points(V, "V", 3)
     UV = _check_points(UV, "UV", 2)
@@ -62,16 +47,6 @@ def _inputs(V, F, UV):
         raise ValueError(f"UV has {len(UV)} rows but V has {len(V)}")
     F = _check_faces(F, len(V))
     return V, F, UV
-
-
-def _signed_area_2d(F: NDArray[np.int64], UV: NDArray[np.float64]) -> NDArray[np.float64]:
-    e1 = UV[F[:, 1]] - UV[F[:, 0]]
-    e2 = UV[F[:, 2]] - UV[F[:, 0]]
-    return 0.5 * (e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0])
-
-
-def _area_3d(V: NDArray[np.float64], F: NDArray[np.int64]) -> NDArray[np.float64]:
-    return 0.5 * np.linalg.norm(np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]]), axis=1)
 
 
 def _singular_values(V, F, UV):
@@ -125,6 +100,15 @@ def l2_stretch(V: ArrayLike, F: ArrayLike, UV: ArrayLike) -> float:
     Returns
     -------
     float, >= 1; inf when a triangle with positive 3D area is degenerate in the pattern.
+
+    Example
+    -------
+    >>> V = np.array([[0.0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]])  # a unit square, cm
+    >>> F = np.array([[0, 1, 2], [0, 2, 3]])
+    >>> l2_stretch(V, F, V[:, :2])  # the square laid flat: an isometry
+    1.0
+    >>> round(l2_stretch(V, F, V[:, :2] * [2.0, 1.0]), 4)  # drawn twice as wide
+    1.118
     """
     V, F, UV = _inputs(V, F, UV)
     Gamma, gamma, A3, _, _ = _singular_values(V, F, UV)
@@ -136,7 +120,15 @@ def l2_stretch(V: ArrayLike, F: ArrayLike, UV: ArrayLike) -> float:
 
 def linf_stretch(V: ArrayLike, F: ArrayLike, UV: ArrayLike) -> float:
     """L-infinity stretch (SSGH01, Sec. 3): ``max_T Gamma_T`` over triangles of positive 3D
-    area, after the same area normalisation as ``l2_stretch``. Shapes as in ``l2_stretch``."""
+    area, after the same area normalisation as ``l2_stretch``. Shapes as in ``l2_stretch``.
+
+    Example
+    -------
+    >>> V = np.array([[0.0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]])  # a unit square, cm
+    >>> F = np.array([[0, 1, 2], [0, 2, 3]])
+    >>> round(linf_stretch(V, F, V[:, :2] * [2.0, 1.0]), 4)  # sqrt(2) after normalising
+    1.4142
+    """
     V, F, UV = _inputs(V, F, UV)
     Gamma, _, A3, _, _ = _singular_values(V, F, UV)
     return float(np.max(Gamma[A3 > 0]))
@@ -159,6 +151,16 @@ def l2_shear(V: ArrayLike, F: ArrayLike, UV: ArrayLike) -> float:
     scaling the pattern. A triangle degenerate in the pattern but not in 3D counts 1.
 
     Shapes as in ``l2_stretch``; returns a float in [0, 1].
+
+
+    Example
+    -------
+    >>> V = np.array([[0.0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]])  # a unit square, cm
+    >>> F = np.array([[0, 1, 2], [0, 2, 3]])
+    >>> l2_shear(V, F, 3.0 * V[:, :2])  # a similarity: no shear
+    0.0
+    >>> round(l2_shear(V, F, V[:, :2] * [2.0, 1.0]), 4)
+    0.2
     """
     V, F, UV = _inputs(V, F, UV)
     _, _, A3, big, small = _singular_values(V, F, UV)
@@ -169,36 +171,19 @@ def l2_shear(V: ArrayLike, F: ArrayLike, UV: ArrayLike) -> float:
     return float(np.sum(A3[w] * shear) / np.sum(A3[w]))
 
 
-def corner_angles(P: NDArray[np.float64], F: NDArray[np.int64]) -> NDArray[np.float64]:
-    """(m,3) interior angle at each corner of the triangles ``F`` over the points ``P``
-    ((n,2) or (n,3)), radians (0 at a degenerate corner); row ``i``, column ``k`` is the
-    angle at vertex ``F[i, k]``.
-
-    Example
-    -------
-    >>> import numpy as np
-    >>> A = corner_angles(np.array([[0.0, 0], [1, 0], [0, 1]]), np.array([[0, 1, 2]]))
-    >>> np.round(np.degrees(A), 6).tolist()
-    [[90.0, 45.0, 45.0]]
-    """
-    out = np.empty(F.shape, dtype=np.float64)
-    for k in range(3):
-        u = P[F[:, (k + 1) % 3]] - P[F[:, k]]
-        v = P[F[:, (k + 2) % 3]] - P[F[:, k]]
-        if P.shape[1] == 2:
-            cr = np.abs(u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0])
-        else:
-            cr = np.linalg.norm(np.cross(u, v), axis=1)
-        out[:, k] = np.arctan2(cr, np.einsum("ij,ij->i", u, v))
-    return out
-
-
 def angle_error(V: ArrayLike, F: ArrayLike, UV: ArrayLike, *, degrees: bool = False) -> float:
     """Mean absolute angle error ``mean_c |alpha_2D(c) - alpha_3D(c)|`` over all 3m corners c
     (unweighted), in radians (degrees with ``degrees=True``).
 
     Shapes as in ``l2_stretch``. Angles are unsigned, so a flipped triangle counts by the
     shape of its image; count flips with ``flipped``.
+
+    Example
+    -------
+    >>> V = np.array([[0.0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]])  # a unit square, cm
+    >>> F = np.array([[0, 1, 2], [0, 2, 3]])
+    >>> round(angle_error(V, F, V[:, :2] * [2.0, 1.0], degrees=True), 2)
+    12.29
     """
     V, F, UV = _inputs(V, F, UV)
     err = float(np.mean(np.abs(corner_angles(UV, F) - corner_angles(V, F))))
@@ -215,6 +200,14 @@ def flipped(F: ArrayLike, UV: ArrayLike) -> int:
     ----------
     F : (m,3) int array, triangles.
     UV : (n,2) float array, pattern vertices.
+
+    Example
+    -------
+    >>> F = np.array([[0, 1, 2], [0, 2, 3]])
+    >>> flipped(F, np.array([[0.0, 0], [1, 0], [1, 1], [0, 1]]))
+    0
+    >>> flipped(F, np.array([[0.0, 0], [1, 0], [1, 1], [1.5, -1]]))  # the second folded over
+    1
     """
     UV = _check_points(UV, "UV", 2)
     F = _check_faces(F, len(UV))
@@ -230,6 +223,14 @@ def distortion(V: ArrayLike, F: ArrayLike, UV: ArrayLike) -> dict[str, float | i
     "angle_error_deg", "flipped", "area_ratio"}`` where ``area_ratio`` is the pattern's
     total area over the 3D area before normalisation (1 for a true-size pattern).
     Definitions in the functions of the same names; shapes as in ``l2_stretch``.
+
+    Example
+    -------
+    >>> V = np.array([[0.0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]])  # a unit square, cm
+    >>> F = np.array([[0, 1, 2], [0, 2, 3]])
+    >>> d = distortion(V, F, V[:, :2] * [2.0, 1.0])
+    >>> round(d["l2_stretch"], 4), d["flipped"], d["area_ratio"]
+    (1.118, 0, 2.0)
     """
     V, F, UV = _inputs(V, F, UV)
     ang = angle_error(V, F, UV)

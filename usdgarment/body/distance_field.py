@@ -16,8 +16,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from usdgarment.body.field_build import build_field, flat_index
 from usdgarment.body.triangle_search import TriangleSearch
-from usdgarment.geometry.triangles import validate_mesh as _validate_mesh
-from usdgarment.geometry.triangles import validate_points as _validate_points
+from usdgarment.geometry.mesh import validate_mesh, validate_points
 
 logger = logging.getLogger(__name__)
 
@@ -140,7 +139,7 @@ class DistanceField:
         -------
         DistanceField
         """
-        V, F = _validate_mesh(V, F)
+        V, F = validate_mesh(V, F)
         for name, value in (("voxel", voxel), ("margin", margin), ("band", band), ("seal", seal)):
             if not np.isfinite(value) or value < 0:
                 raise ValueError(f"{name} must be a finite non-negative number, got {value}")
@@ -188,7 +187,7 @@ class DistanceField:
         (k,) float64. Outside the grid box the value is extrapolated from the point ``c``
         clamped to the box (see the class docstring).
         """
-        P = _validate_points(P)
+        P = validate_points(P)
         return self._sample(P)
 
     def gradient(self, P: ArrayLike) -> NDArray[np.float64]:
@@ -208,7 +207,7 @@ class DistanceField:
         -------
         (k,3) float64.
         """
-        P = _validate_points(P)
+        P = validate_points(P)
         return self._gradient(P)
 
     def closest_surface_point(self, P: ArrayLike) -> SurfacePoints:
@@ -225,7 +224,7 @@ class DistanceField:
         -------
         SurfacePoints (points, triangles, barycentric, distance).
         """
-        P = _validate_points(P)
+        P = validate_points(P)
         tri, bary, dist = self._searcher().query(P)
         Q = np.einsum("kc,kcj->kj", bary, self._V[self._F[tri]])
         return SurfacePoints(Q, tri, bary, dist)
@@ -259,7 +258,7 @@ class DistanceField:
         -------
         (k,3) float64, the moved points, each with ``sample >= clearance``.
         """
-        P = _validate_points(P).copy()
+        P = validate_points(P).copy()
         if not np.isfinite(clearance):
             raise ValueError(f"clearance must be finite, got {clearance}")
         eps = 0.01 * self._voxel

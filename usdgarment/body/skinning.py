@@ -11,9 +11,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from usdgarment.geometry.mesh import validate_mesh, validate_points
 from usdgarment.geometry.triangles import closest_points as _closest_points
-from usdgarment.geometry.triangles import validate_mesh as _validate_mesh
-from usdgarment.geometry.triangles import validate_points as _validate_points
 
 
 def _validate_influences(
@@ -64,7 +63,7 @@ def linear_blend_skin(
     -------
     (n,3) float64 posed positions in cm, or (T,n,3) for a stack of poses.
     """
-    P = _validate_points(P)
+    P = validate_points(P)
     M = np.asarray(transforms, dtype=np.float64)
     if M.ndim not in (3, 4) or M.shape[-2:] != (4, 4):
         raise ValueError(f"transforms must be (J,4,4) or (T,J,4,4), got shape {M.shape}")
@@ -112,8 +111,8 @@ def transfer_weights(
         unused slots hold joint 0 with weight 0.
     weights : (p,k) float64, each row sums to 1.
     """
-    P = _validate_points(P)
-    V, F = _validate_mesh(body_points, body_faces)
+    P = validate_points(P)
+    V, F = validate_mesh(body_points, body_faces)
     idx, w = _validate_influences(joint_indices, joint_weights, V.shape[0], None)
     if not isinstance(k, (int, np.integer)) or k < 1:
         raise ValueError(f"k must be a positive integer, got {k!r}")

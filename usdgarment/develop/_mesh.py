@@ -4,45 +4,14 @@ import numpy as np
 import scipy.sparse as sp
 from numpy.typing import ArrayLike, NDArray
 
+from usdgarment.geometry.mesh import edge_keys, face_edges, validate_mesh
+from usdgarment.geometry.mesh import face_normals as face_normals  # used across develop/
 from usdgarment.sketch.garment_mesh import cut_mesh
-
-# A triangle whose area is below this fraction of its squared longest edge is degenerate.
-_DEGENERATE = 1e-12
 
 
 def check_mesh(V: ArrayLike, F: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
     """Coerce and validate ``(V, F)``; raise ``ValueError`` naming the argument."""
-    V = np.asarray(V, dtype=np.float64)
-    if V.ndim != 2 or V.shape[1] != 3:
-        raise ValueError(f"V must be an (n,3) array of points in cm, got shape {V.shape}")
-    if not np.all(np.isfinite(V)):
-        raise ValueError("V contains NaN or infinite coordinates")
-    F_in = np.asarray(F)
-    if F_in.ndim != 2 or F_in.shape[1] != 3:
-        raise ValueError(f"F must be an (m,3) array of triangles, got shape {F_in.shape}")
-    if len(F_in) == 0:
-        raise ValueError("F has no triangles")
-    if not np.issubdtype(F_in.dtype, np.integer):
-        if not np.all(np.isfinite(F_in)) or not np.all(F_in == np.round(F_in)):
-            raise ValueError("F must hold integer vertex indices")
-    F = F_in.astype(np.int64)
-    if F.min() < 0 or F.max() >= len(V):
-        raise ValueError(f"F indexes vertices outside 0..{len(V) - 1}")
-    if np.any((F[:, 0] == F[:, 1]) | (F[:, 1] == F[:, 2]) | (F[:, 2] == F[:, 0])):
-        raise ValueError("F has a triangle that repeats a vertex")
-    bad = degenerate_faces(V, F)
-    if len(bad):
-        raise ValueError(f"F has {len(bad)} degenerate (zero-area) triangles, e.g. face {bad[0]}")
-    return V, F
-
-
-def degenerate_faces(V: NDArray[np.float64], F: NDArray[np.int64]) -> NDArray[np.int64]:
-    """Indices of the faces whose area is negligible against their longest edge squared."""
-    P = V[F]
-    e = P[:, [1, 2, 0]] - P
-    area2 = np.linalg.norm(np.cross(e[:, 0], -e[:, 2]), axis=1)
-    longest2 = np.max(np.einsum("mki,mki->mk", e, e), axis=1)
-    return np.flatnonzero(~(area2 > _DEGENERATE * longest2))
+    return validate_mesh(V, F, integral_floats=True, distinct=True, nondegenerate=True)
 
 
 def check_panels(panels: ArrayLike | None, m: int) -> NDArray[np.int64]:
@@ -71,23 +40,9 @@ def check_edges(edges: ArrayLike | None, n: int, name: str) -> NDArray[np.int64]
     return np.sort(e.astype(np.int64), axis=1)
 
 
-def face_normals(V: NDArray[np.float64], F: NDArray[np.int64]) -> NDArray[np.float64]:
-    """Unit normals (m,3) of the triangles (right-hand rule on the vertex order)."""
-    P = V[F]
-    c = np.cross(P[:, 1] - P[:, 0], P[:, 2] - P[:, 0])
-    return c / np.linalg.norm(c, axis=1, keepdims=True)
-
-
-def _edge_keys(F: NDArray[np.int64], n: int) -> NDArray[np.int64]:
-    """(m,3) key ``lo * n + hi`` of the undirected edge from ``F[:, k]`` to ``F[:, k+1]``."""
-    a = F
-    b = F[:, [1, 2, 0]]
-    return np.minimum(a, b) * n + np.maximum(a, b)
-
-
 def seam_edges(F: NDArray[np.int64], panels: NDArray[np.int64], n: int) -> NDArray[np.int64]:
     """(k,2) sorted vertex pairs of the edges where faces of different panels meet."""
-    key = _edge_keys(F, n).ravel()
+    key = edge_keys(face_edges(F), n).ravel()
     face = np.repeat(np.arange(len(F)), 3)
     order = np.argsort(key, kind="stable")
     ks = key[order]
@@ -157,7 +112,7 @@ def interior_vertices(
     a number of faces other than two, when an edge at it is in ``cut_edges``, or when no
     face uses it.
     """
-    key = _edge_keys(F, n).ravel()
+    key = edge_keys(face_edges(F), n).ravel()
     uniq, count = np.unique(key, return_counts=True)
     bad_edges = uniq[count != 2]
     if len(cut_edges):

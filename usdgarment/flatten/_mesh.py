@@ -4,32 +4,14 @@ import numpy as np
 import scipy.sparse as sp
 from numpy.typing import ArrayLike, NDArray
 
-from usdgarment.metrics import corner_angles as _metric_corner_angles
+from usdgarment.geometry.mesh import corner_angles as _corner_angles
+from usdgarment.geometry.mesh import signed_areas as signed_areas  # used across flatten/
+from usdgarment.geometry.mesh import validate_mesh
 
 
 def check_panel(V: ArrayLike, F: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
     """Coerce and validate a panel ``(V, F)``; raise ValueError naming the argument."""
-    Va = np.asarray(V, dtype=np.float64)
-    if Va.ndim != 2 or Va.shape[1] != 3:
-        raise ValueError(f"V must be an (n,3) array, got shape {Va.shape}")
-    if not np.all(np.isfinite(Va)):
-        raise ValueError("V holds NaN or infinite values")
-    Fa = np.asarray(F)
-    if Fa.ndim != 2 or Fa.shape[1] != 3 or len(Fa) == 0:
-        raise ValueError(f"F must be a non-empty (m,3) integer array, got shape {Fa.shape}")
-    if not np.issubdtype(Fa.dtype, np.integer):
-        raise ValueError(f"F must hold integers, got dtype {Fa.dtype}")
-    Fa = Fa.astype(np.int64)
-    n = len(Va)
-    if Fa.min() < 0 or Fa.max() >= n:
-        raise ValueError(f"F indexes vertices outside [0, {n}): range [{Fa.min()}, {Fa.max()}]")
-    if np.any((Fa[:, 0] == Fa[:, 1]) | (Fa[:, 1] == Fa[:, 2]) | (Fa[:, 2] == Fa[:, 0])):
-        raise ValueError("F has a triangle that repeats a vertex")
-    used = np.zeros(n, bool)
-    used[Fa.ravel()] = True
-    if not used.all():
-        raise ValueError(f"V has {np.count_nonzero(~used)} vertices that F does not use")
-    return Va, Fa
+    return validate_mesh(V, F, distinct=True, all_used=True)
 
 
 class DiskTopology:
@@ -97,12 +79,5 @@ class DiskTopology:
 
 
 def corner_angles(P: NDArray[np.float64], F: NDArray[np.int64]) -> NDArray[np.float64]:
-    """(3m,) interior angle at each corner ``3 t + k``, radians (see metrics)."""
-    return _metric_corner_angles(P, F).ravel()
-
-
-def signed_areas(F: NDArray[np.int64], UV: NDArray[np.float64]) -> NDArray[np.float64]:
-    """(m,) signed pattern area of each triangle (positive counter-clockwise)."""
-    e1 = UV[F[:, 1]] - UV[F[:, 0]]
-    e2 = UV[F[:, 2]] - UV[F[:, 0]]
-    return 0.5 * (e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0])
+    """(3m,) interior angle at each corner ``3 t + k``, radians."""
+    return _corner_angles(P, F).ravel()

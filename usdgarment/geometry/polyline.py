@@ -7,7 +7,7 @@ borders, notches) and the posed folds (Sec. 6.2).
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["arc_length", "nearest_on_polyline", "point_segment_distance"]
+__all__ = ["arc_length", "nearest_on_polyline", "point_segment_distance", "polyline_length"]
 
 
 def arc_length(P: NDArray) -> NDArray[np.float64]:
@@ -20,6 +20,19 @@ def arc_length(P: NDArray) -> NDArray[np.float64]:
     """
     seg = np.linalg.norm(np.diff(P, axis=0), axis=1)
     return np.concatenate([[0.0], np.cumsum(seg)])
+
+
+def polyline_length(P: NDArray) -> float:
+    """Total length of the polyline ``P`` (k,d) in P's units (0 for fewer than 2 points);
+    the sum of its segment lengths (pairwise summation: may differ from ``arc_length(P)[-1]``
+    in the last bits).
+
+    Example
+    -------
+    >>> polyline_length(np.array([[0.0, 0], [3, 4], [3, 5]]))
+    6.0
+    """
+    return float(np.linalg.norm(np.diff(P, axis=0), axis=1).sum())
 
 
 def point_segment_distance(Q: NDArray, A: NDArray, B: NDArray):

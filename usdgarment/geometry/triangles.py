@@ -1,12 +1,13 @@
-"""Triangles: validation of meshes and point sets, and the vectorised closest point of a
-point on a triangle (Ericson's Voronoi-region walk), shared by the body's distance field
-(Sec. 3) and the posed body's collision pass (Sec. 6.2). Plain numpy in and out.
+"""Triangles: the vectorised closest point of a point on a triangle (Ericson's
+Voronoi-region walk), shared by the body's distance field (Sec. 3) and the posed body's
+collision pass (Sec. 6.2). Plain numpy in and out; validate inputs with
+:func:`usdgarment.geometry.mesh.validate_mesh` first.
 """
 
 from __future__ import annotations
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import NDArray
 
 from usdgarment._threads import split_rows
 
@@ -22,8 +23,6 @@ __all__ = [
     "closest_pairs",
     "closest_points",
     "triangle_constants",
-    "validate_mesh",
-    "validate_points",
 ]
 
 #: Closest-feature codes returned by :func:`closest_pairs`: the face, a vertex, an edge.
@@ -144,29 +143,3 @@ def closest_points(
     # |D| summed in np.linalg.norm's order (the same numbers), without its reduction.
     dist = np.sqrt((D[:, 0] * D[:, 0] + D[:, 1] * D[:, 1]) + D[:, 2] * D[:, 2])
     return Q, dist, bary, feature
-
-
-def validate_mesh(V: ArrayLike, F: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
-    V = np.asarray(V, dtype=np.float64)
-    if V.ndim != 2 or V.shape[1] != 3 or V.shape[0] < 3:
-        raise ValueError(f"V must be an (n,3) array with n >= 3, got shape {V.shape}")
-    if not np.isfinite(V).all():
-        raise ValueError("V holds NaN or infinite coordinates")
-    F_in = np.asarray(F)
-    if F_in.ndim != 2 or F_in.shape[1] != 3 or F_in.shape[0] < 1:
-        raise ValueError(f"F must be an (m,3) array with m >= 1, got shape {F_in.shape}")
-    if not np.issubdtype(F_in.dtype, np.integer):
-        raise ValueError(f"F must hold integer vertex indices, got dtype {F_in.dtype}")
-    F = F_in.astype(np.int64)
-    if F.min() < 0 or F.max() >= V.shape[0]:
-        raise ValueError(f"F indexes vertices outside [0, {V.shape[0]})")
-    return V, F
-
-
-def validate_points(P: ArrayLike, name: str = "P") -> NDArray[np.float64]:
-    P = np.asarray(P, dtype=np.float64)
-    if P.ndim != 2 or P.shape[1] != 3:
-        raise ValueError(f"{name} must be a (k,3) array, got shape {P.shape}")
-    if not np.isfinite(P).all():
-        raise ValueError(f"{name} holds NaN or infinite coordinates")
-    return P
