@@ -5,6 +5,7 @@ import scipy.sparse as sp
 from numpy.typing import NDArray
 
 from usdgarment.geometry import arc_length as _arc_length
+from usdgarment.geometry.mesh import edge_keys, face_edges
 
 #: Grid in cm to which the points that drive the sketch's discrete decisions are rounded
 #: (strokes, Triangle's input): float noise far below it (another CPU, a unit conversion,
@@ -78,16 +79,6 @@ def _signed_area(poly: NDArray) -> float:
     return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
 
 
-def _edges(F: NDArray) -> NDArray[np.int64]:
-    """(3m,2) directed half-edges of the faces F, in face order."""
-    return np.stack([F, np.roll(F, -1, axis=1)], axis=2).reshape(-1, 2)
-
-
-def _edge_keys(E: NDArray, n: int) -> NDArray[np.int64]:
-    E = np.sort(E, axis=1)
-    return E[:, 0] * n + E[:, 1]
-
-
 def _cotan_laplacian(V: NDArray, F: NDArray) -> sp.csr_matrix:
     """Cotangent Laplacian (n,n) (negative semi-definite) of a 2D or 3D triangle mesh."""
     n = len(V)
@@ -137,8 +128,7 @@ def _boundary_loops(F: NDArray) -> int:
     if len(F) == 0:
         return 0
     n = int(F.max()) + 1
-    E = _edges(F)
-    key = _edge_keys(E, n)
+    key = edge_keys(face_edges(F), n).reshape(-1)
     uniq, cnt = np.unique(key, return_counts=True)
     b = uniq[cnt == 1]
     if len(b) == 0:
@@ -155,5 +145,5 @@ def _euler(F: NDArray) -> int:
         return 0
     n = int(F.max()) + 1
     nv = len(np.unique(F))
-    ne = len(np.unique(_edge_keys(_edges(F), n)))
+    ne = len(np.unique(edge_keys(face_edges(F), n)))
     return nv - ne + len(F)

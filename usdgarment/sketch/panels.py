@@ -22,7 +22,7 @@ import numpy as np
 import scipy.sparse as sp
 from numpy.typing import NDArray
 
-from usdgarment.sketch._geometry import _edge_keys, _edges
+from usdgarment.geometry.mesh import edge_keys, face_edges
 
 
 class Panels(NamedTuple):
@@ -121,14 +121,14 @@ def find_panels(
 def _components(F: NDArray, n_vertices: int, cut: NDArray) -> NDArray[np.int64]:
     """Label (m,) of the connected face components when edges in ``cut`` are not crossed."""
     m = len(F)
-    key = _edge_keys(_edges(F), n_vertices)
+    key = edge_keys(face_edges(F), n_vertices).reshape(-1)
     face = np.repeat(np.arange(m), 3)
     order = np.argsort(key, kind="stable")
     ks = key[order]
     same = np.flatnonzero(ks[1:] == ks[:-1])
     f1, f2 = face[order[same]], face[order[same + 1]]
     if len(cut):
-        ck = np.unique(_edge_keys(np.asarray(cut, np.int64).reshape(-1, 2), n_vertices))
+        ck = np.unique(edge_keys(np.asarray(cut, np.int64).reshape(-1, 2), n_vertices))
         keep = ~np.isin(ks[same], ck)
         f1, f2 = f1[keep], f2[keep]
     g = sp.coo_matrix((np.ones(len(f1)), (f1, f2)), shape=(m, m))
