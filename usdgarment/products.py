@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from usdgarment.errors import InputError
+from usdgarment.geometry import polyline_length, triangle_areas
 from usdgarment.patterns import Packing, Pattern, make_pattern, make_pieces, pack
 from usdgarment.result import Result
 
@@ -28,16 +29,12 @@ PENETRATION_TOLERANCE_CM = 0.3
 
 
 def _segment_length(pattern: Pattern, vertices: np.ndarray) -> float:
-    P = pattern.UV[vertices]
-    return float(np.linalg.norm(np.diff(P, axis=0), axis=1).sum())
+    return polyline_length(pattern.UV[vertices])
 
 
 def panel_area(garment, p: int) -> float:
     """3D area of panel ``p``, cm^2 (the denominator of report.json's ``area_ratio``)."""
-    T = garment.V[garment.F[garment.panel == p]]
-    return 0.5 * float(
-        np.linalg.norm(np.cross(T[:, 1] - T[:, 0], T[:, 2] - T[:, 0]), axis=1).sum()
-    )
+    return float(triangle_areas(garment.V, garment.F[garment.panel == p]).sum())
 
 
 def seam_rows(result: Result, patterns: list[Pattern]) -> list[dict]:

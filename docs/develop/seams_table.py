@@ -13,10 +13,9 @@ pattern lengths (cm) and their relative difference.
 
 import sys
 
-import numpy as np
-
 from usdgarment._resources import resource_dir
 from usdgarment.flatten import abf
+from usdgarment.geometry import polyline_length
 from usdgarment.metrics import l2_stretch
 from usdgarment.patterns.pattern import make_pattern
 from usdgarment.pipeline import run
@@ -25,7 +24,7 @@ NAMES = ["skirt", "shirt", "bra", "miniskirt", "pantleg", "skirt_nodarts"]
 
 
 def _length(pat, verts):
-    return float(np.linalg.norm(np.diff(pat.UV[verts], axis=0), axis=1).sum())
+    return polyline_length(pat.UV[verts])
 
 
 def seam_lengths(garment, patterns):

@@ -62,6 +62,7 @@ from scipy import ndimage
 
 from usdgarment.dress.body_parts import BodyPart
 from usdgarment.folds.diamond import diamond_count
+from usdgarment.geometry import arc_length as _arc
 from usdgarment.patterns.pattern import Pattern
 
 __all__ = ["ControlGrid", "fit_control_mesh"]
@@ -110,10 +111,6 @@ class ControlGrid:
 
 
 # ---------------------------------------------------------------------- geometry helpers
-def _arc(P: NDArray) -> NDArray[np.float64]:
-    return np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(P, axis=0), axis=1))])
-
-
 def _at_fraction(P: NDArray, f: NDArray) -> NDArray[np.float64]:
     """Points at arc-length fractions ``f`` of the polyline P."""
     s = _arc(P)
