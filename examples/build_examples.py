@@ -24,6 +24,7 @@ sys.path.insert(0, str(ROOT))
 from pxr import Usd, UsdGeom  # noqa: E402
 
 from usdgarment.body import DistanceField  # noqa: E402
+from usdgarment.drawing import PANEL_RGB  # noqa: E402
 from usdgarment.preview import render, save_png  # noqa: E402
 from usdgarment.sketch import (  # noqa: E402
     body_view,
@@ -48,16 +49,6 @@ SETTINGS = {
     "longsleeve": ("both", 1.894),  # the shirt's edge length (not in Table 1)
     "trouserleg": ("both", 3.0),  # the pant leg to the ankle (not in Table 1)
 }
-COLOURS = np.array(
-    [
-        [0.86, 0.33, 0.30],
-        [0.30, 0.50, 0.86],
-        [0.35, 0.72, 0.38],
-        [0.92, 0.75, 0.25],
-        [0.62, 0.38, 0.78],
-        [0.25, 0.75, 0.78],
-    ]
-)
 STROKE_RGB = {"contour": (0.0, 0.0, 0.0), "seam": (0.85, 0.1, 0.1), "dart": (0.1, 0.3, 0.9)}
 SILHOUETTE_RGB = (0.1, 0.6, 0.2)
 
@@ -492,7 +483,7 @@ def previews(name, path, field, body):
     grey = (0.78, 0.78, 0.78)
     img = render([(body.points, body.faces, grey)], view="front", lines=lines, bounds=bounds)
     save_png(path.parent / f"{name}_strokes.png", img)
-    cols = COLOURS[g.panel % len(COLOURS)]
+    cols = PANEL_RGB[g.panel % len(PANEL_RGB)]
     mesh = [(body.points, body.faces, grey), (g.V, g.F, cols)]
     views = [render(mesh, view=v, bounds=bounds, size=(384, 576)) for v in ("front", "side")]
     save_png(path.parent / f"{name}_garment.png", np.concatenate(views, axis=1))

@@ -8,6 +8,7 @@ the contour, seam and dart strokes of a garment sketch.
 
 from usdgarment.drawing.drawing import (
     KIND_COLOURS,
+    PANEL_RGB,
     SKETCH_DEFAULTS,
     Drawing,
     DrawnStroke,
@@ -20,6 +21,7 @@ from usdgarment.drawing.template import BodyPicture, body_pictures, mask_outline
 
 __all__ = [
     "KIND_COLOURS",
+    "PANEL_RGB",
     "SKETCH_DEFAULTS",
     "BodyPicture",
     "Drawing",

@@ -26,6 +26,20 @@ SKETCH_DEFAULTS: dict[str, object] = {
 # Stroke colours of the template's legend (sRGB): black contour, red seam, blue dart.
 KIND_COLOURS = {"contour": "#000000", "seam": "#d91a1a", "dart": "#1a4de6"}
 
+#: Panel colours of the previews and the editor, (6,3) RGB in [0, 1]; panel ``p``
+#: takes row ``p % 6`` (red, blue, green, yellow, purple, teal).
+PANEL_RGB = np.array(
+    [
+        [0.86, 0.33, 0.30],
+        [0.30, 0.50, 0.86],
+        [0.35, 0.72, 0.38],
+        [0.92, 0.75, 0.25],
+        [0.62, 0.38, 0.78],
+        [0.25, 0.75, 0.78],
+    ]
+)
+PANEL_RGB.setflags(write=False)
+
 
 @dataclass(frozen=True, eq=False)
 class DrawnStroke:

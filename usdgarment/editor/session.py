@@ -22,23 +22,13 @@ from pathlib import Path
 import numpy as np
 
 from usdgarment.drawing import Drawing, DrawnStroke, check_drawing, drawing_svg
-from usdgarment.drawing.drawing import KINDS, SIDES, SKETCH_DEFAULTS
+from usdgarment.drawing.drawing import KINDS, PANEL_RGB, SIDES, SKETCH_DEFAULTS
 from usdgarment.drawing.png import png_bytes
 from usdgarment.errors import InputError
 from usdgarment.sketch_files import check_fabric, sheet_and_pictures
 
 log = logging.getLogger(__name__)
 
-PANEL_RGB = np.array(
-    [
-        [0.86, 0.33, 0.30],
-        [0.30, 0.50, 0.86],
-        [0.35, 0.72, 0.38],
-        [0.92, 0.75, 0.25],
-        [0.62, 0.38, 0.78],
-        [0.25, 0.75, 0.78],
-    ]
-)
 MAX_STROKES = 500
 MAX_POINTS = 20000
 
