@@ -167,6 +167,76 @@ def skirt_strokes(o: Outline, *, waist, hem, flare, darts):
     return strokes
 
 
+def _armpit(o: Outline):
+    """The armpit (2,): walking in from the arm, the last column where the arm (the run
+    through y = 130) has not yet merged with the torso below it."""
+    arm_pit, prev = None, None
+    for x in np.arange(20.0, 8.0, -0.5):
+        a = next(a for a, b in o.col(x, 100) if a <= 130 <= b)
+        if a < 115 and prev is not None:
+            arm_pit = np.array([prev[0] + 1.0, prev[1] - 2.0])
+            break
+        prev = (x, a)
+    return arm_pit
+
+
+def _shirt_loop_strokes(
+    o,
+    ease,
+    neck_x,
+    neck_y,
+    hem_x,
+    hem_y,
+    shoulder,
+    arm_pit,
+    neck_to_sh,
+    arm_top,
+    under,
+    cuff_top,
+    cuff_bot,
+):
+    """A shirt's strokes from its sleeve lines: the side down to the hem, the neckline,
+    cuff, hem and armholes, the left half's contour mirrored to the right, and the seams."""
+    ys = np.linspace(arm_pit[1], hem_y, 14)
+    side = np.array(
+        [(max(o.torso_half(y) + ease, arm_pit[0] if y > arm_pit[1] - 4 else 0), y) for y in ys]
+    )
+    side[0] = arm_pit
+    side[-1] = (hem_x, hem_y)
+    side = smooth(side)
+    neck_line = np.column_stack(
+        [np.linspace(-neck_x, neck_x, 9), neck_y - 4.0 * (1 - np.linspace(-1, 1, 9) ** 2)]
+    )
+    cuff = np.vstack([cuff_top, cuff_bot])
+    hem_line = np.column_stack([np.linspace(hem_x, -hem_x, 11), np.full(11, hem_y)])
+    armhole = smooth(
+        np.array([shoulder, shoulder + (arm_pit - shoulder) * 0.5 + np.array([0.8, 0]), arm_pit])
+    )
+    loop_left = [
+        ("shoulder_left", neck_to_sh),
+        ("sleeve_top_left", arm_top),
+        ("cuff_left", cuff),
+        ("underarm_left", under),
+        ("side_left", side),
+    ]
+    strokes = [("neckline", "contour", "front", neck_line, False)]
+    for name, P in loop_left:
+        strokes.append((name, "contour", "front", P, False))
+    strokes.append(("hem", "contour", "front", hem_line, False))
+    for name, P in loop_left[::-1]:
+        strokes.append((name.replace("left", "right"), "contour", "front", mirror(P), False))
+    for name, P in loop_left:
+        if name.startswith("cuff"):
+            continue
+        tag = name.replace("_left", "")
+        strokes.append((f"{tag}_seam_left", "seam", "front", P, False))
+        strokes.append((f"{tag}_seam_right", "seam", "front", mirror(P), False))
+    for side_name in ("front", "back"):
+        strokes.append((f"armhole_{side_name}_left", "seam", side_name, armhole, False))
+        strokes.append((f"armhole_{side_name}_right", "seam", side_name, mirror(armhole), False))
+    return strokes
+
+
 def shirt_strokes(o: Outline, ease: float = 4.0):
     """A shirt with half sleeves: front, back and two sleeves, each split front/back.
 
@@ -203,57 +273,25 @@ def shirt_strokes(o: Outline, ease: float = 4.0):
     arm_top = np.vstack([shoulder, np.column_stack([xs[k[3:]], top[k[3:]] + ease]), cuff_top])
     arm_top = smooth(arm_top)
     # under-arm: from the cuff's lower end back to the armpit
-    # the armpit: walking in from the arm, the last column where the arm (the run through
-    # y = 130) has not yet merged with the torso below it
-    arm_pit, prev = None, None
-    for x in np.arange(20.0, 8.0, -0.5):
-        a = next(a for a, b in o.col(x, 100) if a <= 130 <= b)
-        if a < 115 and prev is not None:
-            arm_pit = np.array([prev[0] + 1.0, prev[1] - 2.0])
-            break
-        prev = (x, a)
+    arm_pit = _armpit(o)
     k = np.flatnonzero((xs > arm_pit[0] + 1.5) & (xs < cuff_bot[0] - 0.5))
     under = np.vstack([cuff_bot, np.column_stack([xs[k], bot[k] - ease])[::-1], arm_pit])
     under = smooth(under)
-    ys = np.linspace(arm_pit[1], hem_y, 14)
-    side = np.array(
-        [(max(o.torso_half(y) + ease, arm_pit[0] if y > arm_pit[1] - 4 else 0), y) for y in ys]
+    return _shirt_loop_strokes(
+        o,
+        ease,
+        neck_x,
+        neck_y,
+        hem_x,
+        hem_y,
+        shoulder,
+        arm_pit,
+        neck_to_sh,
+        arm_top,
+        under,
+        cuff_top,
+        cuff_bot,
     )
-    side[0] = arm_pit
-    side[-1] = (hem_x, hem_y)
-    side = smooth(side)
-    neck_line = np.column_stack(
-        [np.linspace(-neck_x, neck_x, 9), neck_y - 4.0 * (1 - np.linspace(-1, 1, 9) ** 2)]
-    )
-    cuff = np.vstack([cuff_top, cuff_bot])
-    hem_line = np.column_stack([np.linspace(hem_x, -hem_x, 11), np.full(11, hem_y)])
-    armhole = smooth(
-        np.array([shoulder, shoulder + (arm_pit - shoulder) * 0.5 + np.array([0.8, 0]), arm_pit])
-    )
-    strokes = [("neckline", "contour", "front", neck_line[::-1] * [1, 1], False)]
-    loop_left = [
-        ("shoulder_left", neck_to_sh),
-        ("sleeve_top_left", arm_top),
-        ("cuff_left", cuff),
-        ("underarm_left", under),
-        ("side_left", side),
-    ]
-    strokes = [("neckline", "contour", "front", neck_line, False)]
-    for name, P in loop_left:
-        strokes.append((name, "contour", "front", P, False))
-    strokes.append(("hem", "contour", "front", hem_line, False))
-    for name, P in loop_left[::-1]:
-        strokes.append((name.replace("left", "right"), "contour", "front", mirror(P), False))
-    for name, P in loop_left:
-        if name.startswith("cuff"):
-            continue
-        tag = name.replace("_left", "")
-        strokes.append((f"{tag}_seam_left", "seam", "front", P, False))
-        strokes.append((f"{tag}_seam_right", "seam", "front", mirror(P), False))
-    for side_name in ("front", "back"):
-        strokes.append((f"armhole_{side_name}_left", "seam", side_name, armhole, False))
-        strokes.append((f"armhole_{side_name}_right", "seam", side_name, mirror(armhole), False))
-    return strokes
 
 
 def longsleeve_strokes(
@@ -306,54 +344,25 @@ def longsleeve_strokes(
         [shoulder, np.column_stack([xs[k[3:]], top[k[3:]] + ease_x[k[3:]]]), cuff_top]
     )
     arm_top = smooth(arm_top)
-    arm_pit, prev = None, None
-    for x in np.arange(20.0, 8.0, -0.5):
-        a = next(a for a, b in o.col(x, 100) if a <= 130 <= b)
-        if a < 115 and prev is not None:
-            arm_pit = np.array([prev[0] + 1.0, prev[1] - 2.0])
-            break
-        prev = (x, a)
+    arm_pit = _armpit(o)
     k = np.flatnonzero((xs > arm_pit[0] + 1.5) & (xs < cuff_bot[0] - 0.5))
     under = np.vstack([cuff_bot, np.column_stack([xs[k], bot[k] - ease_x[k]])[::-1], arm_pit])
     under = smooth(under)
-    ys = np.linspace(arm_pit[1], hem_y, 14)
-    side = np.array(
-        [(max(o.torso_half(y) + ease, arm_pit[0] if y > arm_pit[1] - 4 else 0), y) for y in ys]
+    return _shirt_loop_strokes(
+        o,
+        ease,
+        neck_x,
+        neck_y,
+        hem_x,
+        hem_y,
+        shoulder,
+        arm_pit,
+        neck_to_sh,
+        arm_top,
+        under,
+        cuff_top,
+        cuff_bot,
     )
-    side[0] = arm_pit
-    side[-1] = (hem_x, hem_y)
-    side = smooth(side)
-    neck_line = np.column_stack(
-        [np.linspace(-neck_x, neck_x, 9), neck_y - 4.0 * (1 - np.linspace(-1, 1, 9) ** 2)]
-    )
-    cuff = np.vstack([cuff_top, cuff_bot])
-    hem_line = np.column_stack([np.linspace(hem_x, -hem_x, 11), np.full(11, hem_y)])
-    armhole = smooth(
-        np.array([shoulder, shoulder + (arm_pit - shoulder) * 0.5 + np.array([0.8, 0]), arm_pit])
-    )
-    loop_left = [
-        ("shoulder_left", neck_to_sh),
-        ("sleeve_top_left", arm_top),
-        ("cuff_left", cuff),
-        ("underarm_left", under),
-        ("side_left", side),
-    ]
-    strokes = [("neckline", "contour", "front", neck_line, False)]
-    for name, P in loop_left:
-        strokes.append((name, "contour", "front", P, False))
-    strokes.append(("hem", "contour", "front", hem_line, False))
-    for name, P in loop_left[::-1]:
-        strokes.append((name.replace("left", "right"), "contour", "front", mirror(P), False))
-    for name, P in loop_left:
-        if name.startswith("cuff"):
-            continue
-        tag = name.replace("_left", "")
-        strokes.append((f"{tag}_seam_left", "seam", "front", P, False))
-        strokes.append((f"{tag}_seam_right", "seam", "front", mirror(P), False))
-    for side_name in ("front", "back"):
-        strokes.append((f"armhole_{side_name}_left", "seam", side_name, armhole, False))
-        strokes.append((f"armhole_{side_name}_right", "seam", side_name, mirror(armhole), False))
-    return strokes
 
 
 def bra_strokes(o: Outline):

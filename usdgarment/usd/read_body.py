@@ -2,6 +2,7 @@
 
 import logging
 from pathlib import Path
+from typing import NoReturn
 
 import numpy as np
 from numpy.typing import NDArray
@@ -114,19 +115,23 @@ def _pick_target(bindings, mesh_prim: Usd.Prim | None, file: str, root: Usd.Prim
             prim=str(mesh_prim.GetPath()),
         )
     if best is None:
-        skeletons = [p for p in Usd.PrimRange(root) if p.IsA(UsdSkel.Skeleton)]
-        if not skeletons:
-            raise InputError("the SkelRoot holds no Skeleton", file=file, prim=str(root.GetPath()))
-        _explain_unskinned(root, file)
-        raise InputError(
-            "the skeleton has no skinned mesh (no Mesh bound to it with joint indices and "
-            "weights)",
-            file=file,
-            prim=str(skeletons[0].GetPath()),
-        )
+        _no_skinned_mesh(root, file)
     if sum(len(b.GetSkinningTargets()) for b in bindings) > 1:
         log.info("several skinned prims under %s; reading the largest mesh", root.GetPath())
     return best[1], best[2]
+
+
+def _no_skinned_mesh(root: Usd.Prim, file: str) -> NoReturn:
+    """Raise the InputError that says why no mesh under ``root`` is skinned."""
+    skeletons = [p for p in Usd.PrimRange(root) if p.IsA(UsdSkel.Skeleton)]
+    if not skeletons:
+        raise InputError("the SkelRoot holds no Skeleton", file=file, prim=str(root.GetPath()))
+    _explain_unskinned(root, file)
+    raise InputError(
+        "the skeleton has no skinned mesh (no Mesh bound to it with joint indices and weights)",
+        file=file,
+        prim=str(skeletons[0].GetPath()),
+    )
 
 
 def _explain_unskinned(root: Usd.Prim, file: str) -> None:
@@ -265,16 +270,7 @@ def read_body(
     cache.Populate(skel_root, predicate)
     bindings = cache.ComputeSkelBindings(skel_root, predicate)
     if not bindings:
-        skeletons = [p for p in Usd.PrimRange(root) if p.IsA(UsdSkel.Skeleton)]
-        if not skeletons:
-            raise InputError("the SkelRoot holds no Skeleton", file=file, prim=str(root.GetPath()))
-        _explain_unskinned(root, file)
-        raise InputError(
-            "the skeleton has no skinned mesh (no Mesh bound to it with joint indices and "
-            "weights)",
-            file=file,
-            prim=str(skeletons[0].GetPath()),
-        )
+        _no_skinned_mesh(root, file)
     skel, query = _pick_target(bindings, mesh_prim, file, root)
     skel_query = cache.GetSkelQuery(skel)
     if not skel_query:
