@@ -75,7 +75,7 @@ def bench_farm():
     from distributed import Client, LocalCluster
 
     import usdgarment  # noqa: F401
-    from usdgarment.bake import load_garment
+    from usdgarment.approved import load_garment
     from usdgarment.farm import bake_on_dask
     from usdgarment.farm.dask_bake import NANNY_ENVIRON, local_worker_environ
     from usdgarment.pipeline import process

@@ -1,6 +1,6 @@
-"""usdgarment.bake: bake poses the garment that process recorded (never sketch, develop
-or flatten again), whatever became of the input's strokes; a raw input is processed
-first, and says so."""
+"""usdgarment.bake and usdgarment.approved: bake poses the garment that process recorded
+(never sketch, develop or flatten again), whatever became of the input's strokes; a raw
+input is processed first, and says so."""
 
 import logging
 import shutil
@@ -11,7 +11,8 @@ from conftest import copy_example
 from pxr import Usd, UsdGeom
 
 import usdgarment.pipeline
-from usdgarment.bake import bake, load_garment, parse_frames, recorded_dressing
+from usdgarment.approved import garment_of_input, load_garment, recorded_dressing
+from usdgarment.bake import bake, parse_frames
 from usdgarment.cli import main
 from usdgarment.dress import Dressing
 from usdgarment.errors import InputError
@@ -69,8 +70,6 @@ def test_strokes_edited_after_process_do_not_change_the_bake(tmp_path):
         attr.Set(np.asarray(attr.Get()) + np.float32([1.0, 0.0, 0.0]))
     stage.Save()
     # What the edited input would give now: another garment.
-    from usdgarment.bake import garment_of_input
-
     edited = garment_of_input(source).dressing
     recorded = load_garment(out).dressing
     assert (

@@ -6,7 +6,7 @@ import pytest
 from conftest import copy_example
 from pxr import Sdf
 
-from usdgarment.bake import garment_of_input
+from usdgarment.approved import garment_of_input
 from usdgarment.dress import Dressing
 from usdgarment.errors import InputError
 from usdgarment.usd import validate_stage
@@ -75,7 +75,7 @@ def test_two_runs_record_the_same_bytes(pantleg_outdir, tmp_path):
     """A Dressing made afresh and the one process recorded for another copy of the same
     input (read back), written with the same custom data: the same layer, byte for byte
     (both before any pose: posing fills the posed-body caches, which are state too)."""
-    from usdgarment.bake import load_garment
+    from usdgarment.approved import load_garment
 
     fresh = garment_of_input(copy_example("pantleg", tmp_path / "input")).dressing
     recorded = load_garment(pantleg_outdir).dressing

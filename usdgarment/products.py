@@ -2,7 +2,7 @@
 sewing patterns and the pieces to cut (Sec. 4.4, Fig. 4), the :class:`usdgarment.dress.Dressing`
 that poses its folds (Sec. 6) and every pose with its independent penetration check, the
 seam lengths of the report, and the settings recorded with the garment. ``usdgarment.output``
-writes them; ``usdgarment.api`` and ``usdgarment.bake`` use them.
+writes them; ``usdgarment.api`` and ``usdgarment.approved`` use them.
 """
 
 from collections.abc import Mapping

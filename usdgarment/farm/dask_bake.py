@@ -4,7 +4,7 @@
 The frame range is cut into chunks of consecutive pose time codes; each chunk is one
 Dask task (:func:`bake_chunk`) that poses its frames and writes them atomically into the
 shared output folder. A worker process reads the recorded garment once
-(:func:`usdgarment.bake.load_garment`, kept for the next chunks of the same garment);
+(:func:`usdgarment.approved.load_garment`, kept for the next chunks of the same garment);
 for a raw input stage the garment is made once here and sent to every worker instead.
 A worker that dies mid-chunk (killed, out of memory, its machine gone) loses no frame:
 the scheduler runs its chunk again elsewhere, a frame is either whole or absent, and
@@ -25,6 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
+from usdgarment.approved import ApprovedGarment, load_garment
 from usdgarment.errors import InputError
 from usdgarment.progress import Progress
 
@@ -57,10 +58,8 @@ def chunks_of(frames: Sequence[float], chunk: int) -> list[tuple[float, float]]:
 
 def bake_chunk(source, first: float, last: float, outdir: str) -> list[str]:
     """One Dask task: bake the pose time codes in ``first``-``last`` of ``source`` (the
-    path of a recorded garment, or an :class:`usdgarment.bake.ApprovedGarment`) into
+    path of a recorded garment, or an :class:`usdgarment.approved.ApprovedGarment`) into
     ``outdir``; the files written."""
-    from usdgarment.bake import ApprovedGarment, load_garment
-
     with _LOCK:
         if isinstance(source, ApprovedGarment):
             garment = source

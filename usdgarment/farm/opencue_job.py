@@ -23,6 +23,7 @@ import tempfile
 from pathlib import Path
 
 from usdgarment._files import replacing
+from usdgarment.approved import load_garment, recorded_dressing
 from usdgarment.errors import InputError
 from usdgarment.progress import Progress
 
@@ -67,8 +68,6 @@ def opencue_job(
         No recorded garment at ``scene``, frames that are not the mannequin's time codes,
         a chunk below 1, or (``submit``) no Cuebot reachable.
     """
-    from usdgarment.bake import load_garment, recorded_dressing
-
     progress = progress or Progress(quiet=True)
     scene = Path(scene)
     recorded = recorded_dressing(scene)
