@@ -73,6 +73,7 @@ from numpy.typing import ArrayLike, NDArray
 from usdgarment.errors import InputError
 from usdgarment.geometry import arc_length as _arc_length
 from usdgarment.geometry import nearest_on_polyline as _nearest_on_polyline
+from usdgarment.geometry.mesh import edge_keys, face_edges
 from usdgarment.sketch._geometry import (
     _cotan_laplacian,
     _harmonic_fill,
@@ -150,6 +151,44 @@ def sketch_garment(
         panel border), a sketch drawn entirely off the body, a panel that is not a
         topological disk.
     """
+    L, offset, both = _settings(sketch)
+    pieces = chain_contour(sketch, join_tolerance)
+    lines = _seam_and_dart_lines(sketch)
+    view = _front_view(sketch, field, pieces, lines, grid, body_points)
+    _check_size(sketch, view, pieces, grid, L)
+    sil = classify_contour(pieces, view)
+    if both:
+        sil = _side_seams_make_silhouettes(sketch, pieces, sil, lines, view, 2.0 * join_tolerance)
+    logger.debug(
+        "%s: silhouette strokes %s",
+        sketch.prim,
+        [sketch.strokes[p.stroke].prim for p, s in zip(pieces, sil, strict=False) if s],
+    )
+    loop, loop_d, loop_piece = _resample_contour(pieces, sil, view, field, offset, L, both)
+    nl = len(loop)
+    sil_seam, interior = _place_lines(sketch, lines, pieces, sil, loop, both, join_tolerance, L)
+    # per loop vertex: on a silhouette piece (its own piece or the previous one's end)
+    on_sil = sil[loop_piece] | sil[loop_piece[(np.arange(nl) - 1) % nl]]
+    regions, heights = {}, {}
+    for side in ("front", "back") if both else ("front",):
+        mine = [t for t in interior if sketch.strokes[t[0]].side == side]
+        regions[side], heights[side] = _side_surface(
+            side, loop, loop_piece, pieces, mine, loop_d, on_sil, view, field, smoothing, L
+        )
+    gm = _assemble(
+        sketch, regions, heights, nl, on_sil, pieces, sil_seam, view, field, offset, relax
+    )
+    if sketch_is_mirror_symmetric(sketch):
+        sym = mirror_symmetric(gm, snap=_MIRROR_SNAP * L)
+        if sym is not None and all(disk_report(sym, p)[0] for p in range(len(sym.panel_names))):
+            logger.info("%s: mirror-symmetric sketch, garment mirrored from x >= 0", sketch.prim)
+            return sym
+        logger.warning("%s: symmetric sketch, but its garment could not be mirrored", sketch.prim)
+    return gm
+
+
+def _settings(sketch: Sketch) -> tuple[float, float, bool]:
+    """``(edge length cm, offset cm, wrap == "both")`` of the sketch, checked (step 0)."""
     if sketch.wrap not in ("both", "front"):
         raise InputError(
             f"garment:wrap must be 'both' or 'front', got {sketch.wrap!r}",
@@ -166,8 +205,11 @@ def sketch_garment(
         raise InputError(
             f"garment:offset must be >= 0, got {offset}", file=sketch.file, prim=sketch.prim
         )
-    both = sketch.wrap == "both"
-    pieces = chain_contour(sketch, join_tolerance)
+    return L, offset, sketch.wrap == "both"
+
+
+def _seam_and_dart_lines(sketch: Sketch) -> dict[int, NDArray[np.float64]]:
+    """Stroke index -> (k,2) points of every seam and dart stroke, none crossing itself."""
     lines = {}
     for i, s in enumerate(sketch.strokes):
         if s.kind in ("seam", "dart"):
@@ -177,7 +219,12 @@ def sketch_garment(
             lines[i] = P
         elif s.kind != "contour":
             raise InputError(f"unknown stroke kind {s.kind!r}", file=sketch.file, prim=s.prim)
+    return lines
 
+
+def _front_view(sketch, field, pieces, lines, grid, body_points) -> BodyView:
+    """The body's front view over the strokes' box plus a margin (step 1), its depth range
+    bounded by the body points when given."""
     allp = np.concatenate([p.points for p in pieces] + list(lines.values()))
     margin = 6.0 + 2 * grid
     lo = np.minimum(allp.min(axis=0), [0.0, np.inf]) - margin
@@ -186,8 +233,12 @@ def sketch_garment(
     if body_points is not None:
         B = np.asarray(body_points, dtype=np.float64).reshape(-1, 3)
         z_range = (float(B[:, 2].min()) - 2 * grid, float(B[:, 2].max()) + 2 * grid)
-    view = body_view(field, lo, hi, spacing=grid, z_range=z_range)
+    return body_view(field, lo, hi, spacing=grid, z_range=z_range)
 
+
+def _check_size(sketch: Sketch, view: BodyView, pieces, grid: float, L: float) -> None:
+    """InputError for a contour that covers no part of the body in the view, or one that
+    would make more than ``_MAX_FACES`` triangles at the edge length ``L``."""
     loop_dense = np.concatenate([p.points[:-1] for p in pieces])
     ny, nx = view.over.shape
     gx, gy = np.meshgrid(view.x0 + grid * np.arange(nx), view.y0 + grid * np.arange(ny))
@@ -199,7 +250,6 @@ def sketch_garment(
             file=sketch.file,
             prim=sketch.prim,
         )
-
     est = 2 * abs(_signed_area(loop_dense)) / (np.sqrt(3.0) / 4.0 * L * L)
     if est > _MAX_FACES:
         raise InputError(
@@ -208,18 +258,11 @@ def sketch_garment(
             file=sketch.file,
             prim=sketch.prim,
         )
-    sil = classify_contour(pieces, view)
-    if both:
-        sil = _side_seams_make_silhouettes(sketch, pieces, sil, lines, view, 2.0 * join_tolerance)
-    logger.debug(
-        "%s: silhouette strokes %s",
-        sketch.prim,
-        [sketch.strokes[p.stroke].prim for p, s in zip(pieces, sil, strict=False) if s],
-    )
-    loop, loop_d, loop_piece = _resample_contour(pieces, sil, view, field, offset, L, both)
-    nl = len(loop)
 
-    # Seams along silhouettes, interior seams and darts.
+
+def _place_lines(sketch, lines, pieces, sil, loop, both, join_tolerance, L):
+    """Seams along silhouettes (``{contour piece: seam stroke}``) and the interior seams and
+    darts placed on the loop (``[(stroke, points, start vertex, end vertex | -1)]``)."""
     sil_seam = {}  # piece index -> seam stroke index
     interior = []  # (stroke index, polyline points, start loop vertex, end loop vertex | -1)
     for i, P in lines.items():
@@ -245,35 +288,26 @@ def sketch_garment(
                 continue
         interior.append(_place_line(sketch, i, P, loop, join_tolerance, L))
     _check_line_crossings(sketch, interior, loop)
+    return sil_seam, interior
 
-    # per loop vertex: on a silhouette piece (its own piece or the previous one's end)
-    on_sil = sil[loop_piece] | sil[loop_piece[(np.arange(nl) - 1) % nl]]
+
+def _side_surface(
+    side, loop, loop_piece, pieces, interior, loop_d, on_sil, view, field, smoothing, L
+):
+    """One side's triangulated region and heights (steps 3-4): triangulated once at the
+    target edge length, then refined by the 3D/2D area ratio of its first surface. Both
+    sides share the contour vertices exactly (no Steiner points on the boundary); each
+    holds its own side's seams and darts (``interior``)."""
+    nl = len(loop)
     target = np.sqrt(3.0) / 4.0 * L * L
-    regions, heights = {}, {}
-    for side in ("front", "back") if both else ("front",):
-        # One triangulation per side: they share the contour vertices exactly (no Steiner
-        # points on the boundary), each holds its own side's seams and darts.
-        V0, S0, M0 = _pslg(
-            loop, loop_piece, pieces, [t for t in interior if sketch.strokes[t[0]].side == side]
-        )
-        region = triangulate_region(V0, S0, M0, target)
-        h = _surface(region, nl, loop_d, on_sil, view, field, smoothing, side)
-        ratio = _area_ratio(region, h, view, side)
-        region = triangulate_region(
-            None, None, None, target / np.clip(ratio, 1.0, 12.0), refine=region
-        )
-        regions[side] = region
-        heights[side] = _surface(region, nl, loop_d, on_sil, view, field, smoothing, side)
-    gm = _assemble(
-        sketch, regions, heights, nl, on_sil, pieces, sil_seam, view, field, offset, relax
+    V0, S0, M0 = _pslg(loop, loop_piece, pieces, interior)
+    region = triangulate_region(V0, S0, M0, target)
+    h = _surface(region, nl, loop_d, on_sil, view, field, smoothing, side)
+    ratio = _area_ratio(region, h, view, side)
+    region = triangulate_region(
+        None, None, None, target / np.clip(ratio, 1.0, 12.0), refine=region
     )
-    if sketch_is_mirror_symmetric(sketch):
-        sym = mirror_symmetric(gm, snap=_MIRROR_SNAP * L)
-        if sym is not None and all(disk_report(sym, p)[0] for p in range(len(sym.panel_names))):
-            logger.info("%s: mirror-symmetric sketch, garment mirrored from x >= 0", sketch.prim)
-            return sym
-        logger.warning("%s: symmetric sketch, but its garment could not be mirrored", sketch.prim)
-    return gm
+    return region, _surface(region, nl, loop_d, on_sil, view, field, smoothing, side)
 
 
 def _pslg(loop, loop_piece, pieces, interior):
@@ -699,42 +733,19 @@ def _relax(V, F, feature, field, offset, iterations):
 
 
 def _assemble(sketch, regions, heights, nl, on_sil, pieces, sil_seam, view, field, offset, relax):
+    """The rough garment (step 4's join, then step 5): both sides welded along the
+    silhouettes, relaxed out of the body, cut into panels along the seams, with its seams,
+    darts and pinned vertices, every panel checked to be a disk once cut along its darts."""
     both = "back" in regions
-    rf = regions["front"]
-    nf = len(rf.V)
-    front = np.arange(nf)
-    Vs = [np.column_stack([rf.V, view.medial(rf.V) + heights["front"]])]
-    V2s = [rf.V]
-    Fs = [rf.F]
-    sides = [np.zeros(len(rf.F), np.int64)]
-    back = None
-    if both:
-        rb = regions["back"]
-        nb = len(rb.V)
-        back = np.empty(nb, np.int64)
-        sil_b = np.zeros(nb, bool)
-        sil_b[:nl] = on_sil
-        back[sil_b] = np.flatnonzero(sil_b)  # loop vertices come first in both regions
-        rest = np.flatnonzero(~sil_b)
-        back[rest] = nf + np.arange(len(rest))
-        Vs.append(np.column_stack([rb.V, view.medial(rb.V) - heights["back"]])[rest])
-        V2s.append(rb.V[rest])
-        Fs.append(back[rb.F][:, ::-1])
-        sides.append(np.ones(len(rb.F), np.int64))
-    V = np.vstack(Vs)
-    VV2 = np.vstack(V2s)
-    F = np.vstack(Fs)
-    side = np.concatenate(sides)
-    V2 = rf.V
+    V, VV2, F, side, vertex_of = _join_sides(regions, heights, nl, on_sil, view)
     nv = len(V)
 
     def mapped(stroke, on_side):
-        if on_side == "front":
-            return front[_stroke_edges(rf, stroke)]
-        return back[_stroke_edges(regions["back"], stroke)]
+        """Garment edges (k,2) of the stroke on that side's region."""
+        return vertex_of[on_side][_stroke_edges(regions[on_side], stroke)]
 
     strokes = sketch.strokes
-    seam_lines = []  # (name, stroke index, edges in 3D)
+    seam_lines = []  # (stroke index, edges in 3D, start point)
     dart_lines = []
     for k, i in sil_seam.items():
         E = mapped(pieces[k].stroke, "front")
@@ -755,16 +766,71 @@ def _assemble(sketch, regions, heights, nl, on_sil, pieces, sil_seam, view, fiel
         relax,
     )
     panels = find_panels(F, nv, cut, side, VV2, view.part)
+    seams = _seams(sketch, seam_lines, dart_lines, F, panels.panel, VV2, regions["front"].V, nl)
+
+    pinned = []
+    for piece in pieces:
+        if strokes[piece.stroke].pin:
+            pinned.append(mapped(piece.stroke, "front").ravel())
+            if both:
+                pinned.append(mapped(piece.stroke, "back").ravel())
+    for i, s in enumerate(strokes):
+        if s.kind != "contour" and s.pin:
+            pinned.append(mapped(i, s.side).ravel())
+    pinned = np.unique(np.concatenate(pinned)) if pinned else np.zeros(0, np.int64)
+
+    gm = GarmentMesh(V, F, panels.panel, panels.names, tuple(seams), pinned.astype(np.int64))
+    _check_disks(sketch, gm)
+    dmin = float(field.sample(V).min())
+    if dmin < offset - 0.05:
+        logger.warning("%s: garment comes within %.2f cm of the body", sketch.prim, dmin)
+    logger.info(
+        "%s: %d faces, %d vertices, panels %s", sketch.prim, len(F), len(V), gm.panel_names
+    )
+    return gm
+
+
+def _join_sides(regions, heights, nl, on_sil, view):
+    """The front and back surfaces as one welded mesh (step 4): ``(V (n,3), V2 (n,2) view
+    positions, F (m,3), side (m,) 0 front / 1 back, {side: region vertex -> garment
+    vertex})``. The back shares the front's vertices on the silhouettes (the loop vertices
+    come first in both regions) and its faces are flipped so normals face away from the
+    body."""
+    rf = regions["front"]
+    nf = len(rf.V)
+    vertex_of = {"front": np.arange(nf)}
+    Vs = [np.column_stack([rf.V, view.medial(rf.V) + heights["front"]])]
+    V2s = [rf.V]
+    Fs = [rf.F]
+    sides = [np.zeros(len(rf.F), np.int64)]
+    if "back" in regions:
+        rb = regions["back"]
+        nb = len(rb.V)
+        back = np.empty(nb, np.int64)
+        sil_b = np.zeros(nb, bool)
+        sil_b[:nl] = on_sil
+        back[sil_b] = np.flatnonzero(sil_b)  # loop vertices come first in both regions
+        rest = np.flatnonzero(~sil_b)
+        back[rest] = nf + np.arange(len(rest))
+        vertex_of["back"] = back
+        Vs.append(np.column_stack([rb.V, view.medial(rb.V) - heights["back"]])[rest])
+        V2s.append(rb.V[rest])
+        Fs.append(back[rb.F][:, ::-1])
+        sides.append(np.ones(len(rb.F), np.int64))
+    return np.vstack(Vs), np.vstack(V2s), np.vstack(Fs), np.concatenate(sides), vertex_of
+
+
+def _seams(sketch, seam_lines, dart_lines, F, panel, VV2, V2, nl):
+    """The garment's seams and darts (step 5): each stroke's welded edges chained in order
+    (darts from the border to the apex) and the panels on either side."""
+    nv = len(VV2)
+    strokes = sketch.strokes
     # face on each side of every edge, to name the panels a seam joins
-    key = np.sort(np.stack([F, np.roll(F, -1, axis=1)], axis=2).reshape(-1, 2), axis=1)
-    keyv = key[:, 0] * nv + key[:, 1]
-    facep = np.repeat(panels.panel, 3)
+    keyv = edge_keys(face_edges(F), nv).reshape(-1)
+    facep = np.repeat(panel, 3)
 
     def panels_of(E):
-        kk = np.sort(E, axis=1)
-        kv = kk[:, 0] * nv + kk[:, 1]
-        ps = np.unique(facep[np.isin(keyv, kv)])
-        return ps
+        return np.unique(facep[np.isin(keyv, edge_keys(E, nv))])
 
     seams = []
     for i, E, start in seam_lines:
@@ -792,20 +858,12 @@ def _assemble(sketch, regions, heights, nl, on_sil, pieces, sil_seam, view, fiel
         start = P[0] if dend[0] <= dend[1] else P[-1]
         E = _chain(E, start, VV2)
         seams.append(Seam(_prim_name(s.prim), "dart", (int(ps[0]), int(ps[0])), E))
-    seams = _unique_names(seams)
+    return _unique_names(seams)
 
-    pinned = []
-    for piece in pieces:
-        if strokes[piece.stroke].pin:
-            pinned.append(mapped(piece.stroke, "front").ravel())
-            if both:
-                pinned.append(mapped(piece.stroke, "back").ravel())
-    for i, s in enumerate(strokes):
-        if s.kind != "contour" and s.pin:
-            pinned.append(mapped(i, s.side).ravel())
-    pinned = np.unique(np.concatenate(pinned)) if pinned else np.zeros(0, np.int64)
 
-    gm = GarmentMesh(V, F, panels.panel, panels.names, tuple(seams), pinned.astype(np.int64))
+def _check_disks(sketch: Sketch, gm: GarmentMesh) -> None:
+    """InputError naming the first panel that is not a topological disk once cut along its
+    darts (step 5)."""
     for p, name in enumerate(gm.panel_names):
         ok, chi, loops = disk_report(gm, p)
         if not ok:
@@ -817,13 +875,6 @@ def _assemble(sketch, regions, heights, nl, on_sil, pieces, sil_seam, view, fiel
                 file=sketch.file,
                 prim=sketch.prim,
             )
-    dmin = float(field.sample(V).min())
-    if dmin < offset - 0.05:
-        logger.warning("%s: garment comes within %.2f cm of the body", sketch.prim, dmin)
-    logger.info(
-        "%s: %d faces, %d vertices, panels %s", sketch.prim, len(F), len(V), gm.panel_names
-    )
-    return gm
 
 
 def _prim_name(path: str) -> str:
