@@ -2,8 +2,7 @@
 (Sec. 3: "a precomputed distance field around the body, stored in a 3D grid aligned with
 the axes").
 
-Construction (vectorised; see ``benchmarks/bench_body.py`` for the time on the
-27k-triangle mannequin at 1 cm with the default 10 cm margin, a 121 x 188 x 64 grid).
+Construction (vectorised numpy and scipy; ``benchmarks/bench_body.py`` measures it).
 Every sample's distance is computed once, as the distance to one triangle:
 
 1. *Narrow band, exact.* Every triangle visits the grid samples in its bounding box
@@ -34,9 +33,8 @@ Every sample's distance is computed once, as the distance to one triangle:
    The garments' sketch samples the field up to 10 cm from the body and more, and
    its developability figures (Table 1) react to small changes there: hence a)
    reaches as far, and the band is 1.5 voxels wide.
-   Measured against libigl's exact distances at every grid sample of the mannequin:
-   p95 0.049, max 0.36 cm (with every sample beyond 10 cm on its seed instead of b-d:
-   p95 0.111, max 0.745 cm); exact in the band.
+   Exact in the band; the errors beyond it, against libigl's exact distances, are in
+   docs/body/distance_field.md.
 3. *Sign*, robust to holes (a body mesh may be open at the eyes, mouth or neck) and to
    self-intersections (posed limbs, triangle soups):
    a) each band sample gets the sign of ``(x - q) . n`` where ``q`` is its closest
@@ -64,12 +62,8 @@ Every sample's distance is computed once, as the distance to one triangle:
    O(samples x triangles) without a hierarchical evaluation, which numpy/scipy do not
    provide; a flood fill alone cannot sign thin parts or the samples near the surface.
 
-Why not a library for the exact distances: ``trimesh.proximity.closest_point`` (an
-r-tree and a Python loop per point) managed about 540 points/s on the mannequin grid's
-points, some 45 minutes for its 1.46 M samples; libigl's AABB tree
-(``igl.point_mesh_squared_distance``) took 18 s for them and 0.5 s for the 23k samples
-of a 4 cm lattice alone (queries far from the surface are its slow ones), more than
-this whole construction on the same loaded machine.
+Why not a library for the exact distances, and the accuracy and speed measured:
+docs/body/distance_field.md.
 """
 
 from __future__ import annotations

@@ -5,9 +5,8 @@ of the distance field that the collision step pushes points with. A posed body
 self-intersects (a squat pushes the thigh into the calf), so the sign comes from the
 generalised winding number (Jacobson et al. 2013; its fast approximation, Barill et al.
 2018), not from the nearest face's normal, which is wrong inside such overlaps. libigl does
-the exact distance (AABB tree) and the winding number in C++: per pose it takes 0.2 s for
-12k points on the 27k-triangle mannequin, where building a 1 cm distance field of the posed
-body takes 2-3 s.
+the exact distance (AABB tree) and the winding number in C++, far cheaper per pose than a
+distance field of the posed body (docs/body/distance_field.md).
 """
 
 import numpy as np

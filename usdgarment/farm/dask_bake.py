@@ -37,7 +37,7 @@ NANNY_ENVIRON = "distributed.nanny.pre-spawn-environ"
 CONNECT_TIMEOUT_S = 10.0
 WORKER_TIMEOUT_S = 30.0
 # Chunks per worker when --chunk is not given: small enough to balance, few enough that
-# the per-task overhead (a few ms) stays small against posing (15-20 ms a frame).
+# the per-task overhead stays small against posing the frames (docs/farm.md, Figures).
 CHUNKS_PER_WORKER = 4
 
 _ADDRESS = re.compile(r"^(tcp|tls|ws|wss)://(\[[0-9a-fA-F:]+\]|[^:/\s]+):(\d{1,5})$")

@@ -14,8 +14,8 @@ from pxr import Sdf, Usd, UsdGeom
 from usdgarment.errors import InputError
 from usdgarment.usd.write_garment import FOLDS_PATH
 
-# Frames in the binary crate format, as farm caches are kept: a third of the ASCII size
-# (142 KB for the shirt's 11,742 points) and a third of the time to write (1.5 ms).
+# Frames in the binary crate format, as farm caches are kept (smaller and faster to write
+# than ASCII: docs/farm.md).
 FRAME_FILE = "folds.{:04d}.usdc"
 FRAME_TEMPLATE = "folds.####.usdc"
 MANIFEST = "folds.manifest.usda"

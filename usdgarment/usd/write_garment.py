@@ -207,9 +207,8 @@ def write_folds(
     """Write ``folds.usda``: time samples of /Garment/Folds.points (and extent), (T,n,3).
 
     ``custom``: stored as the layer's ``customLayerData["usdgarment"]`` (a baked frame's
-    settings). Authored with the Sdf API, nothing composed while writing (a baked frame's
-    layer in 1.4 ms instead of 1.8 through a stage); the layer is the one a stage's
-    ``over`` prims and UsdGeomMesh attributes give.
+    settings). Authored with the Sdf API, nothing composed while writing; the layer is the
+    one a stage's ``over`` prims and UsdGeomMesh attributes give.
     """
     layer = _new_layer(path.suffix or ".usda")
     if custom:
