@@ -1,23 +1,190 @@
-"""The examples in the public docstrings run and print what they say (doctest)."""
+"""Docstrings as contracts: every example in usdgarment's docstrings runs and prints what
+it says (doctest, every module), and every public function and class (the names in the
+``__all__`` of usdgarment, of its packages and of its modules) shows one."""
 
 import doctest
 import importlib
+import inspect
+import pkgutil
 
 import pytest
 
-MODULES = [
-    "usdgarment.folds.diamond",
-    "usdgarment.body.body",
-    "usdgarment.sketch.strokes",
-    "usdgarment.metrics",
-    "usdgarment.geometry.polyline",
-    "usdgarment.geometry.mesh",
-]
+import usdgarment
+
+MODULES = ["usdgarment"] + sorted(
+    m.name for m in pkgutil.walk_packages(usdgarment.__path__, "usdgarment.")
+)
+
+# Modules whose examples run a whole garment (sketch, develop, flatten: seconds each).
+SLOW = {"usdgarment.api"}
+
+# Public names that still have no example, by module. A name that gains one must leave
+# this list (the test says so); a new public name must come with its example.
+MISSING = {
+    "usdgarment.api": {"Garment", "example", "process"},
+    "usdgarment.approved": {
+        "ApprovedGarment",
+        "garment_of_input",
+        "load_garment",
+        "recorded_dressing",
+    },
+    "usdgarment.bake": {"assemble", "bake", "parse_frames"},
+    "usdgarment.body.capsule": {"CapsuleBody"},
+    "usdgarment.body.distance_field": {"DistanceField", "SurfacePoints"},
+    "usdgarment.body.field_build": {"build_field", "flat_index", "pseudonormals"},
+    "usdgarment.body.field_cache": {"cached_distance_field"},
+    "usdgarment.body.grading": {"GradingFrame", "body_frame", "grade_points", "grading_frame"},
+    "usdgarment.body.mannequin": {
+        "MadeMannequin",
+        "ShapeSpace",
+        "bone_frames",
+        "fit_mannequin",
+        "load_shape_space",
+    },
+    "usdgarment.body.measurements": {
+        "Measurements",
+        "arm_vertices",
+        "girth",
+        "measure_body",
+        "measure_points",
+    },
+    "usdgarment.body.skeleton": {"Skeleton", "parse_joint_map", "skeleton_structure"},
+    "usdgarment.body.triangle_search": {"TriangleSearch"},
+    "usdgarment.develop.approximate": {"approximate", "approximate_with_history"},
+    "usdgarment.develop.glue": {"Glue", "glue"},
+    "usdgarment.develop.local_fit": {"LocalFit", "local_fit"},
+    "usdgarment.develop.tradeoff_plot": {"plot_tradeoff"},
+    "usdgarment.develop.transform": {"Transformed", "transform_triangles"},
+    "usdgarment.drawing.drawing": {"Drawing", "DrawnStroke"},
+    "usdgarment.drawing.sheet": {"Sheet", "sheet_for_body"},
+    "usdgarment.drawing.svg_export": {"drawing_svg", "mapping_text"},
+    "usdgarment.drawing.svg_import": {"check_drawing", "read_drawing", "read_sheet"},
+    "usdgarment.drawing.template": {"BodyPicture", "body_pictures", "mask_outline"},
+    "usdgarment.dress.body_parts": {"BodyPart", "body_parts"},
+    "usdgarment.dress.control_mesh": {"ControlGrid", "fit_control_mesh"},
+    "usdgarment.dress.penetration": {"penetration"},
+    "usdgarment.dress.pose": {"Dressing"},
+    "usdgarment.dress.shot_metrics": {
+        "anchor_points",
+        "area_ratios",
+        "body_anchors",
+        "edge_ratios",
+        "fold_anchors",
+        "frame_steps",
+        "step_summary",
+    },
+    "usdgarment.dress.to_3d": {"lift_control_grid"},
+    "usdgarment.editor.server": {"make_server", "serve"},
+    "usdgarment.editor.session": {"EditSession"},
+    "usdgarment.farm.dask_bake": {"bake_chunk", "bake_on_dask", "chunks_of"},
+    "usdgarment.farm.opencue_job": {"opencue_job"},
+    "usdgarment.flatten.abf": {"ABFInfo", "abf", "true_size"},
+    "usdgarment.folds.buckling_mesh": {"BucklingMesh", "BucklingModes"},
+    "usdgarment.folds.cylinder": {"cylinder"},
+    "usdgarment.folds.demo": {"demo_meshes"},
+    "usdgarment.folds.fabrics": {
+        "Fabric",
+        "fabric",
+        "fabric_names",
+        "load_fabrics",
+        "register_fabric",
+    },
+    "usdgarment.patterns.dxf": {"write_dxf"},
+    "usdgarment.patterns.nesting": {"Marker", "nest"},
+    "usdgarment.patterns.notches": {"Notch", "balance_notches", "drill_holes"},
+    "usdgarment.patterns.pack": {"Packing", "pack"},
+    "usdgarment.patterns.pattern": {"Pattern", "Segment", "make_pattern"},
+    "usdgarment.patterns.pdf": {"sheet_grid", "write_pdf"},
+    "usdgarment.patterns.pieces": {"Piece", "edge_kinds", "make_pieces", "mirror_partner"},
+    "usdgarment.patterns.primvars": {"pattern_per_corner", "st_per_corner", "stretch_per_face"},
+    "usdgarment.patterns.stretch": {"face_stretch"},
+    "usdgarment.patterns.svg": {"write_svg"},
+    "usdgarment.patterns.texture": {"write_checker"},
+    "usdgarment.preview.render": {"render", "save_png"},
+    "usdgarment.scene": {"Scene"},
+    "usdgarment.sketch.body_view": {"BodyView", "body_view"},
+    "usdgarment.sketch.classify": {"classify_contour"},
+    "usdgarment.sketch.contour": {"ContourPiece", "chain_contour"},
+    "usdgarment.sketch.garment_mesh": {
+        "GarmentMesh",
+        "PanelMesh",
+        "Seam",
+        "cut_mesh",
+        "disk_report",
+    },
+    "usdgarment.sketch.height_field": {"height_field"},
+    "usdgarment.sketch.mirror": {"mirror_symmetric", "sketch_is_mirror_symmetric"},
+    "usdgarment.sketch.panels": {"Panels", "find_panels"},
+    "usdgarment.sketch.sketch_garment": {"sketch_garment"},
+    "usdgarment.sketch.strokes": {"Stroke"},
+    "usdgarment.sketch.triangulate": {"Region2D", "triangulate_region"},
+    "usdgarment.usd.convert": {"stage_conversion"},
+    "usdgarment.usd.folds_demo": {"folds_demo", "write_folds_demo"},
+    "usdgarment.usd.inspect": {"describe_stage"},
+    "usdgarment.usd.material": {"bind_checker_material"},
+    "usdgarment.usd.read_body": {"read_body"},
+    "usdgarment.usd.read_sketch": {"read_sketches"},
+    "usdgarment.usd.scene": {"read_garment_settings", "read_scene"},
+    "usdgarment.usd.schema": {"register_schema"},
+    "usdgarment.usd.skeleton_edit": {
+        "SkelData",
+        "drop_joints",
+        "insert_joints",
+        "read_skel",
+        "rename_joints",
+        "write_skel",
+    },
+    "usdgarment.usd.stage": {"open_stage"},
+    "usdgarment.usd.validate": {"validate_stage"},
+    "usdgarment.usd.write_body": {"write_body_stage"},
+    "usdgarment.usd.write_sketch": {"write_sketch"},
+}
 
 
-@pytest.mark.parametrize("name", MODULES)
+def _has_example(obj) -> bool:
+    """A function's docstring shows ``>>>``; a class's, or one of its own methods'."""
+    docs = [inspect.getdoc(obj) or ""]
+    if inspect.isclass(obj):
+        docs += [inspect.getdoc(v) or "" for v in vars(obj).values() if callable(v)]
+        docs += [
+            inspect.getdoc(v.__func__) or ""
+            for v in vars(obj).values()
+            if isinstance(v, (classmethod, staticmethod))
+        ]
+    return any(">>>" in d for d in docs)
+
+
+def public_without_example() -> dict[str, set[str]]:
+    """Module -> names of the public functions and classes it defines without an example."""
+    out: dict[str, set[str]] = {}
+    for name in MODULES:
+        module = importlib.import_module(name)
+        for public in getattr(module, "__all__", ()):
+            obj = getattr(module, public, None)
+            if not (inspect.isfunction(obj) or inspect.isclass(obj)):
+                continue
+            home = getattr(obj, "__module__", "")
+            if not home.startswith("usdgarment"):
+                continue
+            if not _has_example(obj):
+                out.setdefault(home, set()).add(obj.__name__)
+    return out
+
+
+@pytest.mark.parametrize(
+    "name", [pytest.param(m, marks=pytest.mark.slow) if m in SLOW else m for m in MODULES]
+)
 def test_docstring_examples(name):
     module = importlib.import_module(name)
     result = doctest.testmod(module, optionflags=doctest.ELLIPSIS)
-    assert result.attempted > 0, f"{name} has no example"
     assert result.failed == 0
+
+
+def test_every_public_name_shows_an_example():
+    missing = public_without_example()
+    new = {m: sorted(n - MISSING.get(m, set())) for m, n in missing.items()}
+    new = {m: n for m, n in new.items() if n}
+    assert not new, f"public names without an Examples section: {new}"
+    done = {m: sorted(n - missing.get(m, set())) for m, n in MISSING.items()}
+    done = {m: n for m, n in done.items() if n}
+    assert not done, f"these have an example now: remove them from MISSING: {done}"

@@ -9,6 +9,12 @@ class InputError(ValueError):
     message : what is wrong, in words a user can act on.
     file : the layer or file the input came from, if known.
     prim : the prim path at fault, if known.
+
+    Example
+    -------
+    >>> error = InputError("the stroke crosses itself", file="a.usda", prim="/Sketch/hem")
+    >>> str(error)
+    'a.usda: /Sketch/hem: the stroke crosses itself'
     """
 
     def __init__(self, message: str, *, file: str | None = None, prim: str | None = None):

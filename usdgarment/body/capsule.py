@@ -204,6 +204,14 @@ def capsule_body(*, n_around: int = 10, n_body: int = 3, n_cap: int = 2) -> Caps
         Rest points (n,3) cm (Y up, facing +Z, about 170 cm tall, A pose), triangles
         (m,3) (m < 2,000 at the defaults), the 21-joint skeleton (game_engine names),
         4-influence smooth skin weights and world bind transforms (translations only).
+
+    Example
+    -------
+    >>> body = capsule_body()
+    >>> body.points.shape, body.faces.shape, len(body.joint_names)
+    ((868, 3), (1680, 3), 21)
+    >>> float(body.points[:, 1].max())  # 170 cm tall, Y up
+    170.0
     """
     for name, value, low in (
         ("n_around", n_around, 3),

@@ -24,6 +24,14 @@ def signed_distance(
     V : (n,3) mesh vertices, cm.
     F : (m,3) triangles, oriented outward (a closed mesh; it may self-intersect).
     closest : also return the (p,3) closest surface points.
+
+    Example
+    -------
+    >>> from usdgarment.body import capsule_body
+    >>> body = capsule_body()
+    >>> d = signed_distance(np.array([[0.0, 100, 0], [0, 1000, 0]]), body.points, body.faces)
+    >>> bool(d[0] < 0), round(float(d[1]), 6)  # inside the torso; 830 cm above the head
+    (True, 830.0)
     """
     import igl
 

@@ -62,6 +62,16 @@ def linear_blend_skin(
     Returns
     -------
     (n,3) float64 posed positions in cm, or (T,n,3) for a stack of poses.
+
+    Example
+    -------
+    >>> from usdgarment.body import capsule_body
+    >>> body = capsule_body()
+    >>> M = np.tile(np.eye(4), (len(body.joint_names), 1, 1))
+    >>> M[:, 3, :3] = [0.0, 10.0, 0.0]  # every joint 10 cm up (row vectors: translation last)
+    >>> X = linear_blend_skin(body.points, body.joint_indices, body.joint_weights, M)
+    >>> bool(np.allclose(X - body.points, [0.0, 10.0, 0.0]))
+    True
     """
     P = validate_points(P)
     M = np.asarray(transforms, dtype=np.float64)
@@ -110,6 +120,16 @@ def transfer_weights(
     indices : (p,k) int64, joints ordered by decreasing weight (ties: lower joint first);
         unused slots hold joint 0 with weight 0.
     weights : (p,k) float64, each row sums to 1.
+
+    Example
+    -------
+    >>> from usdgarment.body import capsule_body
+    >>> body = capsule_body()
+    >>> P = body.points[:5] * 1.01  # points just off the body
+    >>> B = (body.points, body.faces, body.joint_indices, body.joint_weights)
+    >>> idx, w = transfer_weights(P, *B)
+    >>> idx.shape, w.shape, bool(np.allclose(w.sum(axis=1), 1.0))
+    ((5, 4), (5, 4), True)
     """
     P = validate_points(P)
     V, F = validate_mesh(body_points, body_faces)

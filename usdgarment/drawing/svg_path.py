@@ -56,6 +56,11 @@ def flatten_path(d: str, tolerance: float) -> list[tuple[NDArray[np.float64], bo
     Raises
     ------
     PathError : malformed data (a missing argument, no initial moveto, a bad character).
+
+    Example
+    -------
+    >>> [(P.tolist(), closed) for P, closed in flatten_path("M 0 0 L 10 0 L 10 5 Z", 0.1)]
+    [([[0.0, 0.0], [10.0, 0.0], [10.0, 5.0]], True)]
     """
     if not tolerance > 0:
         raise ValueError(f"tolerance must be positive, got {tolerance}")
@@ -229,6 +234,11 @@ def parse_transform(text: str | None) -> NDArray[np.float64]:
 
     Points map as column vectors: ``[x', y', 1] = M @ [x, y, 1]``; a list of transforms
     composes left to right as SVG says (the rightmost applies first).
+
+    Example
+    -------
+    >>> parse_transform("translate(10 5) scale(2)").tolist()
+    [[2.0, 0.0, 10.0], [0.0, 2.0, 5.0], [0.0, 0.0, 1.0]]
     """
     M = np.eye(3)
     if not text:

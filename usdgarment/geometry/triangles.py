@@ -33,7 +33,15 @@ _PARALLEL_PAIRS = 1 << 15
 
 
 def triangle_constants(V: NDArray[np.float64], F: NDArray[np.int64]) -> NDArray[np.float64]:
-    """(m,12) per triangle: A, B - A, C - A and the dot products ab.ab, ab.ac, ac.ac."""
+    """(m,12) per triangle: A, B - A, C - A and the dot products ab.ab, ab.ac, ac.ac.
+
+    Example
+    -------
+    >>> V = np.array([[0.0, 0, 0], [2, 0, 0], [0, 2, 0]])  # one triangle, cm
+    >>> K = triangle_constants(V, np.array([[0, 1, 2]]))
+    >>> K.shape
+    (1, 12)
+    """
     A = np.take(V, F[:, 0], axis=0)
     ab = np.take(V, F[:, 1], axis=0) - A
     ac = np.take(V, F[:, 2], axis=0) - A
@@ -52,7 +60,15 @@ def closest_on_triangles(
     P: NDArray[np.float64], tri: NDArray[np.int64], K: NDArray[np.float64], points: bool = False
 ) -> tuple[NDArray, ...]:
     """:func:`closest_pairs`, split over the cores for large inputs (element-wise, so the
-    result is the same bit for bit; numpy releases the GIL in these array operations)."""
+    result is the same bit for bit; numpy releases the GIL in these array operations).
+
+    Example
+    -------
+    >>> V = np.array([[0.0, 0, 0], [2, 0, 0], [0, 2, 0]])  # one triangle, cm
+    >>> K = triangle_constants(V, np.array([[0, 1, 2]]))
+    >>> closest_on_triangles(np.array([[0.5, 0.5, 1.0]]), np.array([0]), K)[3].tolist()
+    [1.0]
+    """
     out = split_rows(
         lambda a, b: closest_pairs(P[a:b], tri[a:b], K, points), len(tri), _PARALLEL_PAIRS
     )
@@ -72,6 +88,15 @@ def closest_pairs(
     the region of the closest point (``FACE``, a vertex or an edge code) and the squared
     distance, and with ``points`` the closest points (n,3) too. A degenerate (zero-area)
     triangle falls back to its nearest vertex.
+
+    Example
+    -------
+    >>> V = np.array([[0.0, 0, 0], [2, 0, 0], [0, 2, 0]])  # one triangle, cm
+    >>> K = triangle_constants(V, np.array([[0, 1, 2]]))
+    >>> P = np.array([[0.5, 0.5, 1.0], [3.0, 0, 0]])  # above the face; beyond vertex B
+    >>> v, w, feature, dist2 = closest_pairs(P, np.array([0, 0]), K)
+    >>> v.tolist(), w.tolist(), feature.tolist() == [FACE, VERT_B], dist2.tolist()
+    ([0.25, 1.0], [0.25, 0.0], True, [1.0, 1.0])
     """
     k = np.take(K, tri, axis=0)  # a row gather, several times as fast as K[tri]
     ap = P - k[:, 0:3]
@@ -134,7 +159,17 @@ def closest_points(
     tri: NDArray[np.int64],
     K: NDArray[np.float64] | None = None,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.int8]]:
-    """Closest point of triangle ``tri[i]`` to ``P[i]``: ``(Q, dist, bary, feature)``."""
+    """Closest point of triangle ``tri[i]`` to ``P[i]``: ``(Q, dist, bary, feature)``.
+
+    Example
+    -------
+    >>> V = np.array([[0.0, 0, 0], [2, 0, 0], [0, 2, 0]])
+    >>> Q, dist, bary, feature = closest_points(
+    ...     V, np.array([[0, 1, 2]]), np.array([[0.5, 0.5, 1.0]]), np.array([0])
+    ... )
+    >>> Q.tolist(), dist.tolist(), bary.tolist()
+    ([[0.5, 0.5, 0.0]], [1.0], [[0.5, 0.25, 0.25]])
+    """
     if K is None:
         K = triangle_constants(V, F)
     v, w, feature, _, Q = closest_on_triangles(P, tri, K, points=True)
