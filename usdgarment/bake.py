@@ -50,7 +50,13 @@ log = logging.getLogger(__name__)
 
 
 def parse_frames(text: str) -> tuple[float, float]:
-    """``"1-24"`` -> (1, 24); ``"5"`` -> (5, 5)."""
+    """``"1-24"`` -> (1, 24); ``"5"`` -> (5, 5).
+
+    Example
+    -------
+    >>> parse_frames("1-24"), parse_frames("5")
+    ((1.0, 24.0), (5.0, 5.0))
+    """
     parts = text.split("-")
     try:
         if len(parts) == 1:

@@ -33,6 +33,16 @@ class SurfacePoints(NamedTuple):
     triangles : (k,) int64, the triangle holding each point.
     barycentric : (k,3) float64, the point's barycentric coordinates in that triangle.
     distance : (k,) float64, unsigned distance from the query point in cm.
+
+    Example
+    -------
+    >>> import numpy as np
+    >>> from usdgarment.body import capsule_body
+    >>> body = capsule_body()
+    >>> field = DistanceField.from_mesh(body.points, body.faces, voxel=4.0)
+    >>> s = field.closest_surface_point(np.array([[0.0, 200, 0]]))
+    >>> s.points.tolist(), s.distance.tolist()  # the top of the head
+    ([[0.0, 170.0, 0.0]], [30.0])
     """
 
     points: NDArray[np.float64]
@@ -69,6 +79,23 @@ class DistanceField:
     ``r**2 / (2 D)`` for sample spacing r, under 0.05 cm beyond the margin of the mannequin):
     continuous at the box, about as accurate as the grid at ``c``. A field made without its
     mesh uses ``d(c) + |P - c|``.
+
+    Example
+    -------
+    >>> import numpy as np
+    >>> from usdgarment.body import capsule_body
+    >>> body = capsule_body()
+    >>> field = DistanceField.from_mesh(body.points, body.faces, voxel=2.0)
+    >>> field.voxel, field.shape
+    (2.0, (78, 96, 25))
+    >>> P = np.array([[0.0, 100, 0], [0, 200, 0]])  # in the torso; 30 cm above the head
+    >>> d = field.sample(P)
+    >>> bool(d[0] < 0), round(float(d[1]), 1)
+    (True, 30.0)
+    >>> field.gradient(P[1:]).round(6).tolist()
+    [[0.0, 1.0, 0.0]]
+    >>> bool(field.sample(field.push_out(P[:1], clearance=1.0))[0] >= 1.0)
+    True
     """
 
     def __init__(

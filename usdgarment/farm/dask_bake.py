@@ -49,7 +49,13 @@ _LOCK = threading.Lock()
 
 
 def chunks_of(frames: Sequence[float], chunk: int) -> list[tuple[float, float]]:
-    """Consecutive runs of ``chunk`` of the (sorted) frame times, as (first, last)."""
+    """Consecutive runs of ``chunk`` of the (sorted) frame times, as (first, last).
+
+    Example
+    -------
+    >>> chunks_of([1, 2, 3, 4, 5], 2)
+    [(1.0, 2.0), (3.0, 4.0), (5.0, 5.0)]
+    """
     if chunk < 1:
         raise InputError(f"--chunk must be at least 1, got {chunk}")
     t = [float(x) for x in frames]

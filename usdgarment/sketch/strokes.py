@@ -21,6 +21,13 @@ class Stroke:
     points : (k,2) float64, the polyline in the view plane in cm: world (x, y) — the front
         view looks along -Z and the back view along +Z, both keep world x and y.
     pin : the garment vertices along this stroke keep their place (a waist line).
+
+    Example
+    -------
+    >>> import numpy as np
+    >>> s = Stroke("/Sketches/skirt/hem", "contour", "front", np.array([[-20.0, 60], [20, 60]]))
+    >>> s.kind, s.side, s.points.shape, s.pin
+    ('contour', 'front', (2, 2), False)
     """
 
     prim: str

@@ -23,6 +23,15 @@ def stage_conversion(
     -------
     C, C_inv : (4,4) float64. A stage point p maps to ``[p, 1] @ C`` in cm, Y up; a stage
         matrix M (row vectors) maps to ``C_inv @ M @ C``.
+
+    Example
+    -------
+    >>> import numpy as np
+    >>> C, C_inv = stage_conversion(1.0, "Z")  # metres, Z up
+    >>> (np.array([[0.0, 0, 1, 1]]) @ C).tolist()  # 1 m up: 100 cm along Y
+    [[0.0, 100.0, 0.0, 1.0]]
+    >>> bool(np.allclose(C @ C_inv, np.eye(4)))
+    True
     """
     mpu = float(meters_per_unit)
     if not np.isfinite(mpu) or mpu <= 0:

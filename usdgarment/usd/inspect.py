@@ -38,6 +38,15 @@ def describe_stage(path: str | Path) -> str:
     ------
     InputError
         As ``read_body`` and ``read_sketches`` (bad input names the file and prim).
+
+    Example
+    -------
+    >>> import usdgarment as ug
+    >>> print(describe_stage(ug.example("skirt")))  # doctest: +ELLIPSIS
+    stage: .../skirt.usda (metersPerUnit 0.01, upAxis Y; shown in cm, Y up)
+    body: /Mannequin/Body (skeleton /Mannequin/Skeleton)
+      points: 13380
+    ...
     """
     stage = open_stage(path)
     sketches = read_sketches(stage)

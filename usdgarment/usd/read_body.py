@@ -258,6 +258,13 @@ def read_body(
         mesh, NaN/inf points, missing or unnormalised weights (row sums off by more than
         1e-3), joint indices out of range, or an implausible body height (< 20 cm or
         > 1000 cm after conversion: wrong metersPerUnit).
+
+    Example
+    -------
+    >>> import usdgarment as ug
+    >>> body = read_body(ug.example("skirt"))
+    >>> body.points.shape, body.prim, len(body.times)
+    ((13380, 3), '/Mannequin/Body', 10)
     """
     stage = _as_stage(stage_or_path)
     file = _stage_file(stage)

@@ -144,6 +144,12 @@ def read_sketches(stage_or_path: "str | Path | Usd.Stage") -> list[Sketch]:
         GarmentStrokeAPI, an unknown kind, side or wrap, a stroke with fewer than 2
         points or NaN points, a non-positive edge length, a negative offset or iteration
         count.
+
+    Example
+    -------
+    >>> import usdgarment as ug
+    >>> [(s.prim, len(s.strokes)) for s in read_sketches(ug.example("skirt"))]
+    [('/Sketches/skirt', 10)]
     """
     stage = _as_stage(stage_or_path)
     file = _stage_file(stage)

@@ -21,6 +21,13 @@ def read_scene(path: str | Path) -> Scene:
     ------
     InputError
         From ``open_stage``, ``read_sketches`` or ``read_body``, naming file and prim.
+
+    Example
+    -------
+    >>> import usdgarment as ug
+    >>> scene = read_scene(ug.example("skirt"))
+    >>> scene.body.points.shape, [s.prim for s in scene.sketches]
+    ((13380, 3), ['/Sketches/skirt'])
     """
     stage = open_stage(path)
     sketches = read_sketches(stage)
@@ -37,7 +44,14 @@ def read_garment_settings(path: str | Path) -> dict | None:
     """What made a garment written by ``usdgarment process`` (its ``scene.usda`` or
     ``garment.usda``): the default prim's ``customData["usdgarment"]`` (input stage,
     sketch prim, iterations, fabric, folds options) as a plain dict; None for a stage
-    holding garment sketches (an input) or no such data."""
+    holding garment sketches (an input) or no such data.
+
+    Example
+    -------
+    >>> import usdgarment as ug
+    >>> read_garment_settings(ug.example("skirt")) is None  # an input stage, not an output
+    True
+    """
     stage = open_stage(path)
     return None if read_sketches(stage) else garment_settings_of(stage)
 

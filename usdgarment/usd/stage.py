@@ -25,6 +25,13 @@ def open_stage(path: str | Path) -> Usd.Stage:
     ------
     InputError
         Naming the file, when it does not exist or USD cannot open it.
+
+    Example
+    -------
+    >>> import usdgarment as ug
+    >>> stage = open_stage(ug.example("skirt"))
+    >>> stage.GetPrimAtPath("/Mannequin/Body").IsValid()
+    True
     """
     p = Path(path)
     if not p.is_file():

@@ -35,6 +35,12 @@ def validate_stage(
     list[str]
         One line per error, ``"<validator name>: <prim or property path>: <message>"``;
         empty when the stage is clean. Sorted, so the result is deterministic.
+
+    Example
+    -------
+    >>> import usdgarment as ug
+    >>> validate_stage(ug.example("skirt"))  # no problem found
+    []
     """
     stage = _as_stage(stage_or_path)
     validators = UsdValidation.ValidationRegistry().GetOrLoadAllValidators()
