@@ -53,6 +53,14 @@ class GradingFrame:
     arm_axes : (2,3,2) per arm (left, right) the front-view polyline shoulder, elbow,
         wrist (x, y cm).
     arm_weight : (n,) float, the skin weight of each vertex on the arms (0..1).
+
+    Example
+    -------
+    >>> import usdgarment as ug
+    >>> from usdgarment.usd import read_body
+    >>> frame = body_frame(read_body(ug.example("skirt")))
+    >>> frame.points.shape == (13380, 3), len(frame.levels)
+    (True, 8)
     """
 
     points: NDArray[np.float64]
@@ -206,6 +214,14 @@ def body_frame(body) -> GradingFrame:
     ------
     ValueError
         The body cannot be measured (no arms, no crotch: see ``measure_points``).
+
+    Example
+    -------
+    >>> import usdgarment as ug
+    >>> from usdgarment.usd import read_body
+    >>> frame = body_frame(read_body(ug.example("skirt")))
+    >>> frame.levels.round(1).tolist()  # landmark heights, cm, ground to head top
+    [0.2, 77.4, 87.8, 108.4, 126.7, 139.3, 151.6, 166.7]
     """
     from usdgarment.body.measurements import arm_vertices, measure_points
     from usdgarment.body.skeleton import skeleton_structure
@@ -284,7 +300,18 @@ def grade_points(P2: ArrayLike, src: GradingFrame, dst: GradingFrame) -> NDArray
 
     Where the arms join the torso a point follows both mappings, blended by how much the
     skin around it follows the arm (``GradingFrame.arm_share``), so that a stroke along
-    the junction (an armhole) moves smoothly."""
+    the junction (an armhole) moves smoothly.
+
+    Example
+    -------
+    >>> import numpy as np
+    >>> import usdgarment as ug
+    >>> from usdgarment.usd import read_body
+    >>> frame = body_frame(read_body(ug.example("skirt")))
+    >>> P = np.array([[0.0, 100.0], [10.0, 120.0]])  # front-view points, cm
+    >>> bool(np.allclose(grade_points(P, frame, frame), P))  # onto the same body: unmoved
+    True
+    """
     P = np.asarray(P2, np.float64)
     if P.ndim != 2 or P.shape[1] != 2 or not np.isfinite(P).all():
         raise ValueError(f"points must be a finite (k,2) array, got {P.shape}")

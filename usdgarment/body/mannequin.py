@@ -130,7 +130,15 @@ def vec_roll_to_mat3(vec: NDArray, roll: float) -> NDArray[np.float64]:
 
 def bone_frames(heads: ArrayLike, tails: ArrayLike, rolls: ArrayLike) -> NDArray[np.float64]:
     """(J,4,4) world rest transforms (USD row vectors, cm) of Blender bones: the local +Y
-    axis runs from head to tail, turned by ``roll`` about it (``rigs/build_makehuman.py``)."""
+    axis runs from head to tail, turned by ``roll`` about it (``rigs/build_makehuman.py``).
+
+    Example
+    -------
+    >>> import numpy as np
+    >>> M = bone_frames([[0.0, 0, 0]], [[0.0, 10, 0]], [0.0])  # a bone along +Y, no roll
+    >>> M.shape, bool(np.allclose(M[0], np.eye(4)))
+    ((1, 4, 4), True)
+    """
     H = np.asarray(heads, np.float64)
     T = np.asarray(tails, np.float64)
     M = np.zeros((len(H), 4, 4))

@@ -34,7 +34,14 @@ _WAIST_SPAN = (0.35, 0.80)
 
 @dataclass(frozen=True)
 class Measurements:
-    """A body's measurements (cm) and the landmark heights (y, cm) they were taken at."""
+    """A body's measurements (cm) and the landmark heights (y, cm) they were taken at.
+
+    Example
+    -------
+    >>> m = Measurements(170.0, 90.0, 70.0, 96.0, 125.0, 105.0, 88.0, 78.0)
+    >>> m.waist, m.waist_y  # the girth and the height it was taken at, cm
+    (70.0, 105.0)
+    """
 
     height: float
     chest: float
@@ -174,7 +181,16 @@ def measure_points(
 
 def arm_vertices(body) -> NDArray[np.bool_]:
     """(n,) True at the vertices of ``body`` (a :class:`usdgarment.body.Body`) whose skin
-    weights are mostly (> 0.5) on its arms (:func:`usdgarment.body.skeleton_structure`)."""
+    weights are mostly (> 0.5) on its arms (:func:`usdgarment.body.skeleton_structure`).
+
+    Example
+    -------
+    >>> import usdgarment as ug
+    >>> from usdgarment.usd import read_body
+    >>> arms = arm_vertices(read_body(ug.example("skirt")))
+    >>> arms.shape, int(arms.sum())
+    ((13380,), 4246)
+    """
     from usdgarment.body.skeleton import skeleton_structure
 
     s = skeleton_structure(body.joint_parents, body.bind_transforms[:, 3, :3])
@@ -192,6 +208,14 @@ def measure_body(body) -> Measurements:
     Raises
     ------
     ValueError as :func:`measure_points`, or when the skeleton has no arms.
+
+    Example
+    -------
+    >>> import usdgarment as ug
+    >>> from usdgarment.usd import read_body
+    >>> m = measure_body(read_body(ug.example("skirt")))
+    >>> round(m.height, 1), round(m.chest, 1), round(m.waist, 1), round(m.hips, 1)
+    (166.6, 84.9, 66.9, 95.5)
     """
     from usdgarment.body.skeleton import skeleton_structure
 

@@ -65,6 +65,16 @@ class Skeleton:
         the forearm).
     category : (J,) per joint ``torso``, ``arm_l``, ``arm_r``, ``leg_l`` or ``leg_r``.
     mid_x : x of the body's mid-plane, cm.
+
+    Example
+    -------
+    >>> from usdgarment.body import capsule_body
+    >>> body = capsule_body()
+    >>> sk = skeleton_structure(body.joint_parents, body.bind_transforms[:, 3, :3])
+    >>> sk.pelvis, sk.limbs["arm_l"], sk.wrist["arm_l"]
+    (1, (8, 9, 10), 10)
+    >>> sk.category[8], sk.category[15]
+    ('arm_l', 'leg_l')
     """
 
     spine: tuple[int, ...]
@@ -89,6 +99,11 @@ def parse_joint_map(text: str) -> dict[str, str]:
     ------
     ValueError
         Not JSON, not an object of strings, or an unknown key (the message says which).
+
+    Example
+    -------
+    >>> parse_joint_map('{"head": "Head", "thigh_l": "LeftUpLeg"}')
+    {'head': 'Head', 'thigh_l': 'LeftUpLeg'}
     """
     try:
         value = json.loads(text)
@@ -172,6 +187,14 @@ def skeleton_structure(
     ------
     ValueError
         Bad shapes, a parent after its child, or a joint map with an unknown key or joint.
+
+    Example
+    -------
+    >>> from usdgarment.body import capsule_body
+    >>> body = capsule_body()
+    >>> sk = skeleton_structure(body.joint_parents, body.bind_transforms[:, 3, :3])
+    >>> sk.pelvis, sk.limbs["arm_l"], sk.wrist["arm_l"]
+    (1, (8, 9, 10), 10)
     """
     par = np.asarray(parents, np.int64)
     pos = np.asarray(positions, np.float64)
