@@ -21,7 +21,6 @@ SLOW = {"usdgarment.api"}
 # Public names that still have no example, by module. A name that gains one must leave
 # this list (the test says so); a new public name must come with its example.
 MISSING = {
-    "usdgarment.api": {"Garment", "example", "process"},
     "usdgarment.approved": {
         "ApprovedGarment",
         "garment_of_input",
@@ -46,11 +45,7 @@ MISSING = {
     "usdgarment.develop.local_fit": {"LocalFit", "local_fit"},
     "usdgarment.develop.tradeoff_plot": {"plot_tradeoff"},
     "usdgarment.develop.transform": {"Transformed", "transform_triangles"},
-    "usdgarment.drawing.drawing": {"Drawing", "DrawnStroke"},
-    "usdgarment.drawing.sheet": {"Sheet", "sheet_for_body"},
-    "usdgarment.drawing.svg_export": {"drawing_svg", "mapping_text"},
-    "usdgarment.drawing.svg_import": {"check_drawing", "read_drawing", "read_sheet"},
-    "usdgarment.drawing.template": {"BodyPicture", "body_pictures", "mask_outline"},
+    "usdgarment.drawing.template": {"BodyPicture", "body_pictures"},
     "usdgarment.dress.body_parts": {"BodyPart", "body_parts"},
     "usdgarment.dress.control_mesh": {"ControlGrid", "fit_control_mesh"},
     "usdgarment.dress.penetration": {"penetration"},

@@ -45,9 +45,9 @@ def load(path: str | Path) -> Scene:
     Example
     -------
     >>> import usdgarment as ug
-    >>> scene = ug.load(ug.example("skirt"))            # doctest: +SKIP
-    >>> [s.name for s in scene.sketches]                # doctest: +SKIP
-    ['skirt']
+    >>> scene = ug.load(ug.example("skirt"))
+    >>> [s.name for s in scene.sketches], scene.body.points.shape
+    (['skirt'], (13380, 3))
     """
     from usdgarment.usd import read_scene
 
@@ -55,7 +55,15 @@ def load(path: str | Path) -> Scene:
 
 
 def example(name: str = "skirt") -> Path:
-    """Path of a bundled example stage, ``examples/<name>/<name>.usda``."""
+    """Path of a bundled example stage, ``examples/<name>/<name>.usda``.
+
+    Example
+    -------
+    >>> import usdgarment as ug
+    >>> path = ug.example("bra")
+    >>> path.name, path.is_file()
+    ('bra.usda', True)
+    """
     from usdgarment._resources import resource_dir
 
     path = resource_dir("examples") / name / f"{name}.usda"
@@ -75,6 +83,18 @@ class Garment:
     table1 : one dict per panel: ``name``, ``faces``, ``stretch_before``,
         ``shear_before``, ``stretch_after``, ``shear_after`` (Sec. 4.5, Table 1).
     result : the pipeline's :class:`usdgarment.pipeline.Result` (meshes, metrics, body).
+
+    Example
+    -------
+    >>> import usdgarment as ug
+    >>> g = ug.make_garment(ug.example("bra"), iterations=2)
+    >>> [(row["name"], row["faces"]) for row in g.table1]
+    [('left_front', 659), ('right_front', 659)]
+    >>> UV = g.pattern("left_front")  # (n, 2) cm, true size
+    >>> UV.shape[1], bool(g.pattern_faces("left_front").max() < len(UV))
+    (2, True)
+    >>> g.pose(time=g.times[1]).shape  # the folds' points at that time code, cm
+    (1430, 3)
     """
 
     def __init__(self, result: Result, *, fabric: str | None = None, folds=None, patterns=None):
@@ -208,8 +228,8 @@ def make_garment(scene: Scene | str | Path, sketch: str | None = None, **options
     Example
     -------
     >>> import usdgarment as ug
-    >>> g = ug.make_garment(ug.load(ug.example("bra")))   # doctest: +SKIP
-    >>> g.panels                                          # doctest: +SKIP
+    >>> g = ug.make_garment(ug.load(ug.example("bra")), iterations=2)  # 2: quick, rough
+    >>> g.panels
     ['left_front', 'right_front']
     """
     from usdgarment.products import check_folds, check_patterns
@@ -243,6 +263,18 @@ def process(input: str | Path | None, outdir: str | Path, **options) -> dict:
     ``folds`` dict of them) and the pattern options (``pieces``, ``hem``, ``paper``,
     ``roll``, or a ``patterns`` dict), ``joint_map`` and ``body`` (as ``--joint-map``,
     ``--body``).
+
+    Example
+    -------
+    >>> import os, tempfile
+    >>> import usdgarment as ug
+    >>> with tempfile.TemporaryDirectory() as out:
+    ...     report = ug.process(ug.example("bra"), out, iterations=2, quiet=True)
+    ...     files = sorted(os.listdir(out))
+    >>> print(" ".join(files))
+    dressing.usdc folds.usda garment.usda patterns report.json scene.usda textures
+    >>> [p["name"] for p in report["panels"]]
+    ['left_front', 'right_front']
     """
     from usdgarment.pipeline import process as run_process
 

@@ -46,6 +46,13 @@ class DrawnStroke:
     """One stroke: ``points`` (k,2) float64, world (X, Y) in cm, on the view ``side``.
 
     ``source`` says where it came from, for messages (a prim path, an SVG ``#id``).
+
+    Example
+    -------
+    >>> import numpy as np
+    >>> s = DrawnStroke("hem", "contour", "front", np.array([[-20.0, 90], [20, 90]]))
+    >>> s.kind, s.side, s.pin
+    ('contour', 'front', False)
     """
 
     name: str
@@ -66,6 +73,19 @@ class Drawing:
     strokes : in drawing order (the order of the prims under the sketch).
     settings : any of ``fabric``, ``iterations``, ``wrap``, ``offset`` (cm) and
         ``edgeLength`` (cm); missing ones take ``SKETCH_DEFAULTS``.
+
+    Example
+    -------
+    >>> import numpy as np
+    >>> from usdgarment.drawing import Drawing, DrawnStroke
+    >>> corners = np.array([[-20.0, 90], [20, 90], [15, 110], [-15, 110]])  # a skirt, cm
+    >>> names = ["hem", "side_r", "waist", "side_l"]
+    >>> drawing = Drawing("skirt", tuple(
+    ...     DrawnStroke(n, "contour", "front", np.array([corners[i], corners[(i + 1) % 4]]))
+    ...     for i, n in enumerate(names)
+    ... ))
+    >>> [s.name for s in drawing.strokes], drawing.strokes[0].points.tolist()
+    (['hem', 'side_r', 'waist', 'side_l'], [[-20.0, 90.0], [20.0, 90.0]])
     """
 
     name: str

@@ -33,6 +33,12 @@ class Sheet:
     y_lo, y_hi : the views cover world Y in [y_lo, y_hi] cm.
     margin : page margin round each view, mm.
     legend : height of the legend band under the views, mm.
+
+    Example
+    -------
+    >>> sheet = Sheet(x_half=80.0, y_lo=-10.0, y_hi=180.0)
+    >>> sheet.margin, sheet.legend  # mm
+    (10.0, 30.0)
     """
 
     x_half: float
@@ -125,6 +131,14 @@ def sheet_for_body(points: ArrayLike, *, ease: float = 10.0) -> Sheet:
 
     The bounds are rounded out to whole 10 cm so that bodies of nearly the same size get
     the same sheet (a drawing made on one template stays valid for the other).
+
+    Example
+    -------
+    >>> from usdgarment.body import capsule_body
+    >>> from usdgarment.drawing import sheet_for_body
+    >>> sheet = sheet_for_body(capsule_body().points)  # 133 cm wide, 170 cm tall
+    >>> sheet
+    Sheet(x_half=80.0, y_lo=-10.0, y_hi=180.0, margin=10.0, legend=30.0)
     """
     P = np.asarray(points, dtype=np.float64)
     if P.ndim != 2 or P.shape[1] < 2 or len(P) == 0 or not np.isfinite(P).all():

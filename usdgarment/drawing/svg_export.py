@@ -36,7 +36,16 @@ def path_data(Q: np.ndarray) -> str:
 
 
 def mapping_text(sheet: Sheet) -> str:
-    """The words of the ``<desc>``: how page coordinates map to the world."""
+    """The words of the ``<desc>``: how page coordinates map to the world.
+
+    Example
+    -------
+    >>> from usdgarment.body import capsule_body
+    >>> from usdgarment.drawing import sheet_for_body
+    >>> sheet = sheet_for_body(capsule_body().points)  # 133 cm wide, 170 cm tall
+    >>> print(mapping_text(sheet)[:60])
+    usdgarment drawing sheet. One SVG user unit is 1 mm of the w
+    """
     return (
         "usdgarment drawing sheet. One SVG user unit is 1 mm of the world (world in cm, "
         "Y up, the mannequin faces +Z, its left is +X; the floor is Y = 0). "
@@ -71,6 +80,23 @@ def drawing_svg(
     Returns
     -------
     str : a standalone SVG 1.1 document; the same arguments give the same text.
+
+    Example
+    -------
+    >>> import numpy as np
+    >>> from usdgarment.drawing import Drawing, DrawnStroke
+    >>> corners = np.array([[-20.0, 90], [20, 90], [15, 110], [-15, 110]])  # a skirt, cm
+    >>> names = ["hem", "side_r", "waist", "side_l"]
+    >>> drawing = Drawing("skirt", tuple(
+    ...     DrawnStroke(n, "contour", "front", np.array([corners[i], corners[(i + 1) % 4]]))
+    ...     for i, n in enumerate(names)
+    ... ))
+    >>> from usdgarment.body import capsule_body
+    >>> from usdgarment.drawing import sheet_for_body
+    >>> sheet = sheet_for_body(capsule_body().points)  # 133 cm wide, 170 cm tall
+    >>> svg = drawing_svg(sheet, drawing)
+    >>> svg.startswith("<?xml"), "hem" in svg
+    (True, True)
     """
     W, H = sheet.width, sheet.height
     out = [

@@ -50,7 +50,26 @@ def _local(tag: str) -> str:
 
 
 def read_sheet(text: str, *, file: str) -> tuple[Sheet | None, dict]:
-    """The sheet and the sketch settings recorded in an SVG's metadata (None, {} if absent)."""
+    """The sheet and the sketch settings recorded in an SVG's metadata (None, {} if absent).
+
+    Example
+    -------
+    >>> import numpy as np
+    >>> from usdgarment.drawing import Drawing, DrawnStroke
+    >>> corners = np.array([[-20.0, 90], [20, 90], [15, 110], [-15, 110]])  # a skirt, cm
+    >>> names = ["hem", "side_r", "waist", "side_l"]
+    >>> drawing = Drawing("skirt", tuple(
+    ...     DrawnStroke(n, "contour", "front", np.array([corners[i], corners[(i + 1) % 4]]))
+    ...     for i, n in enumerate(names)
+    ... ))
+    >>> from usdgarment.body import capsule_body
+    >>> from usdgarment.drawing import sheet_for_body
+    >>> sheet = sheet_for_body(capsule_body().points)  # 133 cm wide, 170 cm tall
+    >>> from usdgarment.drawing import drawing_svg
+    >>> found, settings = read_sheet(drawing_svg(sheet, drawing), file="skirt.svg")
+    >>> found == sheet, settings["name"], settings["wrap"]
+    (True, 'skirt', 'both')
+    """
     root = _parse(text, file)
     sheet, settings = None, {}
     for el in root.iter(f"{{{NS}}}sheet"):
@@ -109,6 +128,24 @@ def read_drawing(
         that is not a stroke, bad path data, a stroke outside the views or across both,
         a colour not in the legend, a closed seam or dart, a contour that does not close
         or crosses itself, no strokes at all, no sheet, bad settings.
+
+    Example
+    -------
+    >>> import numpy as np
+    >>> from usdgarment.drawing import Drawing, DrawnStroke
+    >>> corners = np.array([[-20.0, 90], [20, 90], [15, 110], [-15, 110]])  # a skirt, cm
+    >>> names = ["hem", "side_r", "waist", "side_l"]
+    >>> drawing = Drawing("skirt", tuple(
+    ...     DrawnStroke(n, "contour", "front", np.array([corners[i], corners[(i + 1) % 4]]))
+    ...     for i, n in enumerate(names)
+    ... ))
+    >>> from usdgarment.body import capsule_body
+    >>> from usdgarment.drawing import sheet_for_body
+    >>> sheet = sheet_for_body(capsule_body().points)  # 133 cm wide, 170 cm tall
+    >>> from usdgarment.drawing import drawing_svg
+    >>> back = read_drawing(drawing_svg(sheet, drawing), file="skirt.svg")
+    >>> back.name, [s.name for s in back.strokes], back.strokes[0].points.round(6).tolist()
+    ('skirt', ['hem', 'side_r', 'waist', 'side_l'], [[-20.0, 90.0], [20.0, 90.0]])
     """
     root = _parse(text, file)
     own, meta = read_sheet(text, file=file)
@@ -146,6 +183,18 @@ def check_drawing(drawing: Drawing, *, file: str) -> None:
     Raises ``InputError`` naming ``file`` and the stroke (``#name``): the checks of
     ``usdgarment.sketch.chain_contour`` (a loose end, contour strokes on both sides, a
     stroke crossing itself or another), and a seam or dart crossing itself.
+
+    Example
+    -------
+    >>> import numpy as np
+    >>> from usdgarment.drawing import Drawing, DrawnStroke
+    >>> corners = np.array([[-20.0, 90], [20, 90], [15, 110], [-15, 110]])  # a skirt, cm
+    >>> names = ["hem", "side_r", "waist", "side_l"]
+    >>> drawing = Drawing("skirt", tuple(
+    ...     DrawnStroke(n, "contour", "front", np.array([corners[i], corners[(i + 1) % 4]]))
+    ...     for i, n in enumerate(names)
+    ... ))
+    >>> check_drawing(drawing, file="skirt.svg")  # closes, crosses nothing: no error
     """
     strokes = tuple(
         Stroke(prim=f"#{s.name}", kind=s.kind, side=s.side, points=s.points, pin=s.pin)

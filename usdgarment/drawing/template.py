@@ -81,6 +81,15 @@ def mask_outline(mask: ArrayLike, *, min_pixels: int = 12, smoothing: int = 3) -
     by its edge midpoints and smoothed by ``smoothing`` passes of a [1 2 1] mask. Loops
     shorter than ``min_pixels`` edges (specks) are dropped. Loops come out in a fixed
     order (by their first corner), so the result is deterministic.
+
+    Example
+    -------
+    >>> import numpy as np
+    >>> mask = np.zeros((5, 5), bool)
+    >>> mask[1:4, 1:4] = True  # a 3 x 3 pixel square
+    >>> loops = mask_outline(mask)
+    >>> len(loops), bool(np.all((loops[0] > 1) & (loops[0] < 4)))
+    (1, True)
     """
     m = np.pad(np.asarray(mask, dtype=bool), 1)
     nxt: dict[tuple[int, int], list[tuple[int, int]]] = {}
