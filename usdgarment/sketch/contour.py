@@ -17,7 +17,20 @@ from usdgarment.sketch.strokes import Sketch, Stroke
 
 
 class ContourPiece(NamedTuple):
-    """One contour stroke as a piece of the loop: ``points`` (k,2) cm in loop order."""
+    """One contour stroke as a piece of the loop: ``points`` (k,2) cm in loop order.
+
+    Example
+    -------
+    >>> import numpy as np
+    >>> import usdgarment as ug
+    >>> corners = np.array([[-20.0, 90], [20, 90], [15, 110], [-15, 110]])  # a skirt, cm
+    >>> sketch = ug.Sketch.from_arrays(
+    ...     "skirt", [("contour", "front", corners[[i, (i + 1) % 4]]) for i in range(4)]
+    ... )
+    >>> piece = chain_contour(sketch)[1]
+    >>> piece.stroke, piece.points.tolist()  # stroke 1 of the sketch, in loop order
+    (1, [[20.0, 90.0], [15.0, 110.0]])
+    """
 
     stroke: int
     points: NDArray[np.float64]
@@ -45,6 +58,18 @@ def chain_contour(sketch: Sketch, tolerance: float = 1.0) -> tuple[ContourPiece,
         than two points or non-finite points, a stroke that crosses itself, a loop that
         does not close (named by the stroke whose end is loose), contour strokes left over
         after the loop closed, or two contour strokes that cross each other.
+
+    Example
+    -------
+    >>> import numpy as np
+    >>> import usdgarment as ug
+    >>> corners = np.array([[-20.0, 90], [20, 90], [15, 110], [-15, 110]])  # a skirt, cm
+    >>> sketch = ug.Sketch.from_arrays(
+    ...     "skirt", [("contour", "front", corners[[i, (i + 1) % 4]]) for i in range(4)]
+    ... )
+    >>> pieces = chain_contour(sketch)
+    >>> [p.stroke for p in pieces], pieces[0].points.tolist()
+    ([0, 1, 2, 3], [[-20.0, 90.0], [20.0, 90.0]])
     """
     idx = [i for i, s in enumerate(sketch.strokes) if s.kind == "contour"]
     if not idx:

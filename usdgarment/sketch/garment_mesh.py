@@ -14,6 +14,13 @@ class Seam:
     ``edges`` are (k,2) welded vertex pairs along the seam line, in order along it. For a
     dart the edges run from the panel border to the dart's apex; cutting the panel along
     them opens the dart into two legs that are sewn together again.
+
+    Example
+    -------
+    >>> import numpy as np
+    >>> dart = Seam("waist_dart", "dart", (0, 0), np.array([[3, 7], [7, 9]]))  # border to apex
+    >>> dart.kind, dart.panels[0] == dart.panels[1]
+    ('dart', True)
     """
 
     name: str
@@ -35,6 +42,16 @@ class GarmentMesh:
     panel_names : one name per panel (valid USD prim names).
     seams : the seams between panels and the darts inside panels.
     pinned : (p,) int64, vertices that keep their place (e.g. a waist line).
+
+    Example
+    -------
+    >>> import numpy as np
+    >>> V = np.array([[0.0, 0, 0], [1, 0, 0], [2, 0, 0], [0, 1, 0], [1, 1, 0], [2, 1, 0]])
+    >>> F = np.array([[0, 1, 4], [0, 4, 3], [1, 2, 5], [1, 5, 4]])  # two squares side by side
+    >>> seam = Seam("side", "seam", (0, 1), np.array([[1, 4]]))
+    >>> g = GarmentMesh(V, F, np.array([0, 0, 1, 1]), ("left", "right"), (seam,))
+    >>> g.panel_names, len(g.seams), g.pinned.size
+    (('left', 'right'), 1, 0)
     """
 
     V: NDArray[np.float64]
@@ -77,6 +94,17 @@ class PanelMesh:
 
     ``vertices[i]`` is the garment vertex that local vertex ``i`` copies; ``faces[j]`` the
     garment face that local face ``j`` is.
+
+    Example
+    -------
+    >>> import numpy as np
+    >>> V = np.array([[0.0, 0, 0], [1, 0, 0], [2, 0, 0], [0, 1, 0], [1, 1, 0], [2, 1, 0]])
+    >>> F = np.array([[0, 1, 4], [0, 4, 3], [1, 2, 5], [1, 5, 4]])  # two squares side by side
+    >>> seam = Seam("side", "seam", (0, 1), np.array([[1, 4]]))
+    >>> g = GarmentMesh(V, F, np.array([0, 0, 1, 1]), ("left", "right"), (seam,))
+    >>> right = g.split_panel(1)
+    >>> right.vertices.tolist(), right.faces.tolist()  # garment vertices and faces it copies
+    ([1, 2, 5, 4], [2, 3])
     """
 
     V: NDArray[np.float64]
@@ -95,6 +123,15 @@ def cut_mesh(
     its own copy of the vertex. Vertices of ``V`` that ``F`` does not use are dropped.
 
     Returns ``(V2, F2, vmap)`` with ``V2 = V[vmap]``.
+
+    Example
+    -------
+    >>> import numpy as np
+    >>> V = np.array([[0.0, 0, 0], [1, 0, 0], [2, 0, 0], [0, 1, 0], [1, 1, 0], [2, 1, 0]])
+    >>> F = np.array([[0, 1, 4], [0, 4, 3], [1, 2, 5], [1, 5, 4]])
+    >>> V2, F2, source = cut_mesh(V, F, np.array([[1, 4]]))  # cut along the middle edge
+    >>> len(V2), source.tolist()  # vertices 1 and 4 are doubled
+    (8, [0, 1, 4, 3, 1, 2, 5, 4])
     """
     V = np.asarray(V, dtype=np.float64)
     F = np.asarray(F, dtype=np.int64).reshape(-1, 3)
@@ -140,6 +177,16 @@ def disk_report(garment: GarmentMesh, p: int) -> tuple[bool, int, int]:
 
     Returns ``(is_disk, euler_characteristic, boundary_loops)``; a disk has Euler
     characteristic ``V - E + F = 1`` and exactly one boundary loop.
+
+    Example
+    -------
+    >>> import numpy as np
+    >>> V = np.array([[0.0, 0, 0], [1, 0, 0], [2, 0, 0], [0, 1, 0], [1, 1, 0], [2, 1, 0]])
+    >>> F = np.array([[0, 1, 4], [0, 4, 3], [1, 2, 5], [1, 5, 4]])  # two squares side by side
+    >>> seam = Seam("side", "seam", (0, 1), np.array([[1, 4]]))
+    >>> g = GarmentMesh(V, F, np.array([0, 0, 1, 1]), ("left", "right"), (seam,))
+    >>> disk_report(g, 0)  # a disk: Euler characteristic 1, one boundary loop
+    (True, 1, 1)
     """
     Fp = garment.split_panel(p).F
     if len(Fp) == 0:

@@ -36,7 +36,19 @@ __all__ = ["mirror_symmetric", "sketch_is_mirror_symmetric"]
 def sketch_is_mirror_symmetric(sketch: Sketch, tol: float = 0.01) -> bool:
     """Whether every stroke has a partner of the same kind, side and pin whose points are
     its own mirrored (x -> -x) within ``tol`` cm, in either order (itself for a stroke
-    across the middle)."""
+    across the middle).
+
+    Example
+    -------
+    >>> import numpy as np
+    >>> import usdgarment as ug
+    >>> corners = np.array([[-20.0, 90], [20, 90], [15, 110], [-15, 110]])  # a skirt, cm
+    >>> sketch = ug.Sketch.from_arrays(
+    ...     "skirt", [("contour", "front", corners[[i, (i + 1) % 4]]) for i in range(4)]
+    ... )
+    >>> sketch_is_mirror_symmetric(sketch)  # every stroke has its x -> -x image
+    True
+    """
     strokes = sketch.strokes
     for s in strokes:
         M = np.asarray(s.points, float) * [-1.0, 1.0]

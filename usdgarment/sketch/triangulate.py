@@ -17,7 +17,17 @@ from numpy.typing import ArrayLike, NDArray
 class Region2D(NamedTuple):
     """A triangulated region: ``V`` (n,2) cm, ``F`` (m,3) counter-clockwise, the constrained
     ``segments`` (s,2) with one ``markers`` (s,) value per segment (the stroke's marker).
-    The first vertices of ``V`` are the input vertices, in input order."""
+    The first vertices of ``V`` are the input vertices, in input order.
+
+    Example
+    -------
+    >>> import numpy as np
+    >>> square = np.array([[0.0, 0], [10, 0], [10, 10], [0, 10]])  # cm
+    >>> loop = np.array([[0, 1], [1, 2], [2, 3], [3, 0]])
+    >>> region = triangulate_region(square, loop, np.full(4, 2), max_area=5.0)
+    >>> region.segments.shape[1], region.F.shape[1]
+    (2, 3)
+    """
 
     V: NDArray[np.float64]
     F: NDArray[np.int64]
@@ -44,6 +54,8 @@ def triangulate_region(
         sub-segments Triangle makes.
     max_area : largest triangle area in cm^2, a number; with ``refine``, one per face of
         ``refine`` (refinement of an existing triangulation, Triangle's ``r`` switch).
+        No point is added on the segments (Triangle's ``Y`` switch), so the bound holds
+        only where they are sampled finely enough for it.
     refine : a triangulation made by this function to refine, or None.
     min_angle : smallest angle in degrees (quality switch ``q``); Triangle guarantees it
         away from the fixed boundary.
@@ -51,6 +63,21 @@ def triangulate_region(
     Returns
     -------
     Region2D.
+
+    Example
+    -------
+    >>> import numpy as np
+    >>> from usdgarment.geometry import signed_areas
+    >>> t = np.arange(10.0)  # a 10 cm square, its border sampled every cm
+    >>> square = np.vstack([np.c_[t, 0 * t], np.c_[10 + 0 * t, t], np.c_[10 - t, 10 + 0 * t],
+    ...                     np.c_[0 * t, 10 - t]])
+    >>> loop = np.c_[np.arange(40), (np.arange(40) + 1) % 40]
+    >>> region = triangulate_region(square, loop, np.full(40, 2), max_area=1.0)
+    >>> bool(np.array_equal(region.V[:40], square))  # the input vertices come first
+    True
+    >>> A = signed_areas(region.F, region.V)  # counter-clockwise, at most 1 cm2, 100 in all
+    >>> bool(A.min() > 0), bool(A.max() <= 1.0), round(float(A.sum()), 9)
+    (True, True, 100.0)
     """
     if refine is None:
         V = np.asarray(vertices, dtype=np.float64).reshape(-1, 2)
