@@ -21,25 +21,12 @@ SLOW = {"usdgarment.api"}
 # Public names that still have no example, by module. A name that gains one must leave
 # this list (the test says so); a new public name must come with its example.
 MISSING = {
-    "usdgarment.approved": {
-        "ApprovedGarment",
-        "garment_of_input",
-        "load_garment",
-        "recorded_dressing",
-    },
+    "usdgarment.approved": {"ApprovedGarment", "garment_of_input", "load_garment"},
     "usdgarment.bake": {"assemble", "bake"},
-    "usdgarment.body.capsule": {"CapsuleBody"},
-    "usdgarment.body.field_build": {"build_field", "flat_index", "pseudonormals"},
     "usdgarment.body.field_cache": {"cached_distance_field"},
     "usdgarment.body.grading": {"grading_frame"},
-    "usdgarment.body.mannequin": {
-        "MadeMannequin",
-        "ShapeSpace",
-        "fit_mannequin",
-        "load_shape_space",
-    },
+    "usdgarment.body.mannequin": {"MadeMannequin", "fit_mannequin"},
     "usdgarment.body.measurements": {"girth", "measure_points"},
-    "usdgarment.body.triangle_search": {"TriangleSearch"},
     "usdgarment.develop.approximate": {"approximate", "approximate_with_history"},
     "usdgarment.develop.glue": {"Glue", "glue"},
     "usdgarment.develop.local_fit": {"LocalFit", "local_fit"},
@@ -86,8 +73,6 @@ MISSING = {
     "usdgarment.patterns.stretch": {"face_stretch"},
     "usdgarment.patterns.svg": {"write_svg"},
     "usdgarment.patterns.texture": {"write_checker"},
-    "usdgarment.preview.render": {"render", "save_png"},
-    "usdgarment.scene": {"Scene"},
     "usdgarment.sketch.body_view": {"BodyView", "body_view"},
     "usdgarment.sketch.classify": {"classify_contour"},
     "usdgarment.sketch.height_field": {"height_field"},
@@ -96,7 +81,6 @@ MISSING = {
     "usdgarment.sketch.sketch_garment": {"sketch_garment"},
     "usdgarment.usd.folds_demo": {"folds_demo", "write_folds_demo"},
     "usdgarment.usd.material": {"bind_checker_material"},
-    "usdgarment.usd.schema": {"register_schema"},
     "usdgarment.usd.skeleton_edit": {
         "SkelData",
         "drop_joints",

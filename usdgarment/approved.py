@@ -101,7 +101,14 @@ class ApprovedGarment:
 def recorded_dressing(path: Path) -> Path | None:
     """The ``dressing.usdc`` of a ``process`` output named by ``path`` (its OUTDIR,
     ``scene.usda``, ``garment.usda`` or the dressing layer itself); None for any other
-    stage (an input). InputError for a process output whose dressing layer is missing."""
+    stage (an input). InputError for a process output whose dressing layer is missing.
+
+    Example
+    -------
+    >>> import usdgarment as ug
+    >>> recorded_dressing(ug.example("skirt")) is None  # an input stage: nothing recorded
+    True
+    """
     from usdgarment.usd import read_garment_settings
     from usdgarment.usd.dressing import DRESSING_FILE
 

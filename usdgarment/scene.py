@@ -18,6 +18,15 @@ class Scene:
     body : the skinned mannequin.
     sketches : the GarmentSketch prims, in namespace order (may be empty).
     file : the stage's root layer ("" for a scene made in memory).
+
+    Example
+    -------
+    >>> import usdgarment as ug
+    >>> from usdgarment.body import capsule_body
+    >>> capsule = capsule_body()
+    >>> scene = ug.Scene(ug.Body.from_arrays(capsule.points, capsule.faces), ())
+    >>> scene.body.points.shape, scene.sketches
+    ((868, 3), ())
     """
 
     body: Body

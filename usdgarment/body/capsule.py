@@ -122,6 +122,14 @@ class CapsuleBody:
     joint_weights : (n,4) float64, weights per point, rows sum to 1.
     bind_transforms : (J,4,4) float64, world bind transform per joint (row vectors, cm).
     capsule : (n,) int64, which capsule each point belongs to (for tests).
+
+    Example
+    -------
+    >>> body = capsule_body()
+    >>> body.joint_indices.shape, bool(np.allclose(body.joint_weights.sum(axis=1), 1.0))
+    ((868, 4), True)
+    >>> body.bind_transforms.shape  # (J,4,4) row-vector transforms, cm
+    (21, 4, 4)
     """
 
     points: NDArray[np.float64]

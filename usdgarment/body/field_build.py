@@ -119,6 +119,14 @@ def build_field(
     -------
     ``(grid (nx,ny,nz) float64, origin (3,) float64)``: signed distances in cm (negative
     inside) at ``origin + voxel * (i, j, k)``.
+
+    Example
+    -------
+    >>> from usdgarment.body import capsule_body
+    >>> body = capsule_body()
+    >>> grid, origin = build_field(body.points, body.faces, 4.0, margin=10.0, band=1.5, seal=1.5)
+    >>> grid.shape, bool(grid.min() < 0 < grid.max())  # 4 cm samples, inside and outside
+    ((41, 50, 14), True)
     """
     band = max(float(band), 1.0)
     seal = max(float(seal), float(voxel))
@@ -189,7 +197,13 @@ def build_field(
 
 
 def flat_index(ijk: NDArray[np.int64], strides: NDArray[np.int64]) -> NDArray[np.int64]:
-    """Flat grid index of (k,3) integer sample coordinates (an integer matmul is slow)."""
+    """Flat grid index of (k,3) integer sample coordinates (an integer matmul is slow).
+
+    Example
+    -------
+    >>> flat_index(np.array([[1, 2, 3]]), np.array([20, 5, 1])).tolist()  # 20 + 10 + 3
+    [33]
+    """
     return ijk[:, 0] * int(strides[0]) + ijk[:, 1] * int(strides[1]) + ijk[:, 2] * int(strides[2])
 
 
@@ -200,6 +214,16 @@ def pseudonormals(
 
     Returns ``(face (m,3), edge (m,3,3), vertex (n,3))``; ``edge[t, e]`` is the pseudonormal of
     edge e of triangle t (AB, BC, CA), the sum of the unit normals of the faces sharing it.
+
+    Example
+    -------
+    >>> V = np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]])  # a tetrahedron
+    >>> F = np.array([[0, 2, 1], [0, 1, 3], [1, 2, 3], [0, 3, 2]])
+    >>> face, edge, vertex = pseudonormals(V, F)
+    >>> face.round(3).tolist()
+    [[0.0, 0.0, -1.0], [0.0, -1.0, 0.0], [0.577, 0.577, 0.577], [-1.0, 0.0, 0.0]]
+    >>> edge.shape, vertex.shape
+    ((4, 3, 3), (4, 3))
     """
     A, B, C = V[F[:, 0]], V[F[:, 1]], V[F[:, 2]]
     n = np.cross(B - A, C - A)

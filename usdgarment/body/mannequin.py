@@ -64,6 +64,12 @@ class ShapeSpace:
     base : (n,3) the bundled mannequin's points. deltas : (K,n,3) per target.
     targets : (K,) names. joint_names : (J,). joint_heads, joint_tails : (J,3);
     joint_head_deltas, joint_tail_deltas : (K,J,3). joint_rolls : (J,) radians.
+
+    Example
+    -------
+    >>> space = load_shape_space()
+    >>> space.deltas.shape[1:] == space.base.shape  # one (n,3) delta per target
+    True
     """
 
     base: NDArray[np.float64]
@@ -81,7 +87,14 @@ class ShapeSpace:
 
 
 def load_shape_space(path: str | Path | None = None) -> ShapeSpace:
-    """Read ``rigs/makehuman_shapes.npz`` (or ``path``)."""
+    """Read ``rigs/makehuman_shapes.npz`` (or ``path``).
+
+    Example
+    -------
+    >>> space = load_shape_space()
+    >>> space.base.shape, len(space.targets), space.targets[0]
+    ((13380, 3), 18, 'female')
+    """
     if path is None:
         from usdgarment._resources import resource_dir
 

@@ -24,6 +24,16 @@ class TriangleSearch:
     centroids are tested exactly, ``k`` doubling until the k-th centroid is farther than
     ``u + R_group`` (``u`` the best distance found over all groups): no untested triangle of
     the group can then be closer. Ties go to the lowest triangle index.
+
+    Example
+    -------
+    >>> import numpy as np
+    >>> from usdgarment.body import capsule_body
+    >>> body = capsule_body()
+    >>> search = TriangleSearch(body.points, body.faces)
+    >>> tri, bary, dist = search.query(np.array([[0.0, 200, 0]]))  # 30 cm above the head
+    >>> dist.tolist(), bool(np.allclose(bary.sum(axis=1), 1.0))
+    ([30.0], True)
     """
 
     def __init__(self, V: NDArray[np.float64], F: NDArray[np.int64]) -> None:

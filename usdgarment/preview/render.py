@@ -212,6 +212,14 @@ def render(
     Returns
     -------
     (height, width, 3) uint8 image.
+
+    Example
+    -------
+    >>> from usdgarment.body import capsule_body
+    >>> body = capsule_body()
+    >>> image = render([(body.points, body.faces, (0.8, 0.7, 0.6))], size=(64, 96))
+    >>> image.shape, image.dtype.name, image[0, 0].tolist()  # (h,w,3); white background
+    ((96, 64, 3), 'uint8', [255, 255, 255])
     """
     if view not in VIEWS:
         raise ValueError(f"view must be one of {sorted(VIEWS)}, got {view!r}")
@@ -266,7 +274,18 @@ def render(
 
 
 def save_png(path: str | Path, image: ArrayLike) -> None:
-    """Write an (h,w,3) or (h,w,4) uint8 image as PNG with OpenImageIO."""
+    """Write an (h,w,3) or (h,w,4) uint8 image as PNG with OpenImageIO.
+
+    Example
+    -------
+    >>> import os, tempfile
+    >>> image = np.zeros((4, 6, 3), np.uint8)
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     save_png(os.path.join(d, "black.png"), image)
+    ...     head = open(os.path.join(d, "black.png"), "rb").read(8)
+    >>> head[1:4]  # the PNG signature
+    b'PNG'
+    """
     import OpenImageIO as oiio
 
     img = np.ascontiguousarray(np.asarray(image))

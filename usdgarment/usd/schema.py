@@ -24,6 +24,13 @@ def register_schema() -> None:
     registry was built earlier, the schema is not known to it; a warning says so. The
     readers in ``usdgarment.usd`` still work then (they fall back to the schema's
     defaults), but ``GarmentSketch`` prims get no fallback values from USD.
+
+    Example
+    -------
+    >>> from pxr import Usd
+    >>> register_schema()  # idempotent
+    >>> Usd.SchemaRegistry().FindConcretePrimDefinition("GarmentSketch") is not None
+    True
     """
     global _registered
     if _registered:
