@@ -39,6 +39,16 @@ class BodyView:
     z_front, z_back : (ny,nx) float64, body depth along the view ray (nan off the body).
     z_mid : (ny,nx) float64, the medial surface P (defined everywhere).
     z_lo, z_hi : the field's box along z in cm (the depth range rays may search).
+
+    Example
+    -------
+    >>> import numpy as np
+    >>> from usdgarment.body import DistanceField, capsule_body
+    >>> body = capsule_body()
+    >>> field = DistanceField.from_mesh(body.points, body.faces, voxel=2.0)
+    >>> view = body_view(field, [-40.0, 60.0], [40.0, 140.0], spacing=2.0)  # hips to chest
+    >>> bool(abs(view.medial(np.array([[0.0, 100.0]]))[0]) < 0.5)  # the body's middle in z
+    True
     """
 
     x0: float
@@ -122,6 +132,18 @@ def body_view(
     -------
     BodyView. The z_front/z_back crossings are located to a fraction of ``spacing`` by
     linear interpolation of the distance between the samples around the sign change.
+
+    Example
+    -------
+    >>> import numpy as np
+    >>> from usdgarment.body import DistanceField, capsule_body
+    >>> body = capsule_body()
+    >>> field = DistanceField.from_mesh(body.points, body.faces, voxel=2.0)
+    >>> view = body_view(field, [-40.0, 60.0], [40.0, 140.0], spacing=2.0)  # hips to chest
+    >>> view.over.shape  # (rows along y, columns along x) of 2 cm cells
+    (41, 41)
+    >>> view.part(np.array([[0.0, 100.0]]))
+    ['torso']
     """
     lo = np.asarray(lo, float)
     hi = np.asarray(hi, float)

@@ -33,6 +33,22 @@ def classify_contour(
     view : the body's front view (which view-plane points the body covers).
     threshold : fraction of a piece's length over the body above which it is a boundary.
     end_margin : length in cm left out at each end (at most a quarter of the piece).
+
+    Example
+    -------
+    >>> import numpy as np
+    >>> from usdgarment.body import DistanceField, capsule_body
+    >>> body = capsule_body()
+    >>> field = DistanceField.from_mesh(body.points, body.faces, voxel=2.0)
+    >>> from usdgarment.sketch import body_view, chain_contour
+    >>> view = body_view(field, [-40.0, 60.0], [40.0, 140.0], spacing=2.0)  # hips to chest
+    >>> corners = np.array([[-20.0, 90], [20, 90], [15, 110], [-15, 110]])  # a skirt, cm
+    >>> import usdgarment as ug
+    >>> sketch = ug.Sketch.from_arrays(
+    ...     "skirt", [("contour", "front", corners[[i, (i + 1) % 4]]) for i in range(4)]
+    ... )
+    >>> classify_contour(chain_contour(sketch), view).tolist()  # the sides are silhouettes
+    [False, True, False, True]
     """
     out = np.zeros(len(pieces), bool)
     for k, piece in enumerate(pieces):

@@ -42,6 +42,20 @@ def height_field(
     (k,) float64 height in cm; ``nan`` where the ray never comes within ``d`` of the body.
     The crossing is found on samples one grid step apart along the ray, then located by
     linear interpolation and two secant steps.
+
+    Example
+    -------
+    >>> import numpy as np
+    >>> from usdgarment.body import DistanceField, capsule_body
+    >>> body = capsule_body()
+    >>> field = DistanceField.from_mesh(body.points, body.faces, voxel=2.0)
+    >>> from usdgarment.sketch import body_view
+    >>> view = body_view(field, [-40.0, 60.0], [40.0, 140.0], spacing=2.0)  # hips to chest
+    >>> P2 = np.array([[0.0, 100.0]])
+    >>> h = height_field(field, view, P2, np.array([2.0]))  # 2 cm in front of the belly
+    >>> X = np.column_stack([P2, view.medial(P2) + h])
+    >>> round(float(field.sample(X)[0]), 6)
+    2.0
     """
     P2 = np.asarray(P2, dtype=np.float64).reshape(-1, 2)
     d = np.asarray(d, dtype=np.float64).reshape(-1)

@@ -26,7 +26,18 @@ from usdgarment.geometry.mesh import edge_keys, face_edges
 
 
 class Panels(NamedTuple):
-    """Panel id per face (m,), in the order of ``names``."""
+    """Panel id per face (m,), in the order of ``names``.
+
+    Example
+    -------
+    >>> import numpy as np
+    >>> V2 = np.array([[0.0, 0], [1, 0], [2, 0], [0, 1], [1, 1], [2, 1]]) * 10 + [-10, 100]
+    >>> F = np.array([[0, 1, 4], [0, 4, 3], [1, 2, 5], [1, 5, 4]])  # two squares, front side
+    >>> torso = lambda X: ["torso"] * len(X)
+    >>> panels = find_panels(F, 6, np.array([[1, 4]]), np.zeros(4, int), V2, torso)
+    >>> [panels.names[p] for p in panels.panel]
+    ['right_front', 'right_front', 'left_front', 'left_front']
+    """
 
     panel: NDArray[np.int64]
     names: tuple[str, ...]
@@ -60,6 +71,18 @@ def find_panels(
     -------
     Panels, ids in name order (torso before sleeves before legs, centre before left before
     right, front before back, then by height and x).
+
+    Example
+    -------
+    >>> import numpy as np
+    >>> V2 = np.array([[0.0, 0], [1, 0], [2, 0], [0, 1], [1, 1], [2, 1]]) * 10 + [-10, 100]
+    >>> F = np.array([[0, 1, 4], [0, 4, 3], [1, 2, 5], [1, 5, 4]])  # two squares, front side
+    >>> torso = lambda X: ["torso"] * len(X)
+    >>> panels = find_panels(F, 6, np.array([[1, 4]]), np.zeros(4, int), V2, torso)
+    >>> panels.panel.tolist(), panels.names  # cut at x = 0: the body's right is -x
+    ([1, 1, 0, 0], ('left_front', 'right_front'))
+    >>> find_panels(F, 6, np.zeros((0, 2), int), np.zeros(4, int), V2, torso).names
+    ('front',)
     """
     F = np.asarray(F, np.int64)
     label = _components(F, n_vertices, cut)
