@@ -76,17 +76,7 @@ MISSING = {
     "usdgarment.sketch.mirror": {"mirror_symmetric"},
     "usdgarment.sketch.sketch_garment": {"sketch_garment"},
     "usdgarment.usd.folds_demo": {"folds_demo", "write_folds_demo"},
-    "usdgarment.usd.material": {"bind_checker_material"},
-    "usdgarment.usd.skeleton_edit": {
-        "SkelData",
-        "drop_joints",
-        "insert_joints",
-        "read_skel",
-        "rename_joints",
-        "write_skel",
-    },
-    "usdgarment.usd.write_body": {"write_body_stage"},
-    "usdgarment.usd.write_sketch": {"write_sketch"},
+    "usdgarment.usd.skeleton_edit": {"drop_joints", "insert_joints"},
 }
 
 

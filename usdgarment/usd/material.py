@@ -32,6 +32,17 @@ def bind_checker_material(
     Returns
     -------
     The material.
+
+    Example
+    -------
+    >>> from pxr import Usd, UsdGeom, UsdShade
+    >>> stage = Usd.Stage.CreateInMemory()
+    >>> _ = UsdGeom.Mesh.Define(stage, "/Garment/Surface")
+    >>> str(bind_checker_material(stage).GetPath())
+    '/Garment/Looks/Checker'
+    >>> api = UsdShade.MaterialBindingAPI(stage.GetPrimAtPath("/Garment/Surface"))
+    >>> str(api.ComputeBoundMaterial()[0].GetPath())
+    '/Garment/Looks/Checker'
     """
     if not stage.GetPrimAtPath("/Garment"):
         raise ValueError("stage: no /Garment prim to put the material under")

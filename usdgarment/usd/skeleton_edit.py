@@ -43,6 +43,20 @@ class SkelData:
     times : (T,) animation time codes.
     trans, rots, scales : (T,J,3), (T,J,4) (w, x, y, z), (T,J,3) local animation.
     idx, w : (n,k) joint indices and weights of the bound mesh.
+
+    Example
+    -------
+    >>> import os, tempfile
+    >>> from usdgarment.body import capsule_body
+    >>> from usdgarment.usd import read_body
+    >>> from usdgarment.usd.write_body import write_body_stage
+    >>> folder = tempfile.TemporaryDirectory()
+    >>> path = os.path.join(folder.name, "body.usda")
+    >>> _ = write_body_stage(path, capsule_body())
+    >>> data = read_skel(path)
+    >>> data.parents[:3].tolist(), data.mesh_path
+    ([-1, 0, 1], '/Body/Mesh')
+    >>> folder.cleanup()
     """
 
     stage: Usd.Stage
@@ -69,7 +83,22 @@ def _first(stage: Usd.Stage, kind) -> Usd.Prim:
 
 
 def read_skel(stage_or_path: str | Path | Usd.Stage) -> SkelData:
-    """The skeleton, animation and skin of a body asset, flattened into a new stage."""
+    """The skeleton, animation and skin of a body asset, flattened into a new stage.
+
+    Example
+    -------
+    >>> import os, tempfile
+    >>> from usdgarment.body import capsule_body
+    >>> from usdgarment.usd import read_body
+    >>> from usdgarment.usd.write_body import write_body_stage
+    >>> folder = tempfile.TemporaryDirectory()
+    >>> path = os.path.join(folder.name, "body.usda")
+    >>> _ = write_body_stage(path, capsule_body())
+    >>> data = read_skel(path)
+    >>> data.names[:3], len(data.names), data.bind.shape
+    (['root', 'pelvis', 'spine_01'], 21, (21, 4, 4))
+    >>> folder.cleanup()
+    """
     src = (
         stage_or_path
         if isinstance(stage_or_path, Usd.Stage)
@@ -131,7 +160,24 @@ def _paths(names: Sequence[str], parents: NDArray[np.int64]) -> list[str]:
 
 
 def write_skel(data: SkelData, path: str | Path) -> Path:
-    """Author ``data`` back onto its stage and export it to ``path`` (a flat ``.usda``)."""
+    """Author ``data`` back onto its stage and export it to ``path`` (a flat ``.usda``).
+
+    Example
+    -------
+    >>> import os, tempfile
+    >>> from usdgarment.body import capsule_body
+    >>> from usdgarment.usd import read_body
+    >>> from usdgarment.usd.write_body import write_body_stage
+    >>> folder = tempfile.TemporaryDirectory()
+    >>> path = os.path.join(folder.name, "body.usda")
+    >>> _ = write_body_stage(path, capsule_body())
+    >>> data = read_skel(path)
+    >>> renamed = rename_joints(data, {"root": "Root"})
+    >>> out = write_skel(renamed, os.path.join(folder.name, "out.usda"))
+    >>> read_body(out).joint_names[:2]
+    ('Root', 'Root/pelvis')
+    >>> folder.cleanup()
+    """
     stage = data.stage
     paths = Vt.TokenArray(_paths(data.names, data.parents))
     skel = UsdSkel.Skeleton(stage.GetPrimAtPath(data.skel_path))
@@ -173,7 +219,22 @@ def write_skel(data: SkelData, path: str | Path) -> Path:
 
 
 def rename_joints(data: SkelData, rename: Mapping[str, str] | Callable[[str], str]) -> SkelData:
-    """New names (a mapping, names not in it kept, or a function of the old name)."""
+    """New names (a mapping, names not in it kept, or a function of the old name).
+
+    Example
+    -------
+    >>> import os, tempfile
+    >>> from usdgarment.body import capsule_body
+    >>> from usdgarment.usd import read_body
+    >>> from usdgarment.usd.write_body import write_body_stage
+    >>> folder = tempfile.TemporaryDirectory()
+    >>> path = os.path.join(folder.name, "body.usda")
+    >>> _ = write_body_stage(path, capsule_body())
+    >>> data = read_skel(path)
+    >>> rename_joints(data, {"root": "Root"}).names[:2]
+    ['Root', 'pelvis']
+    >>> folder.cleanup()
+    """
     fn = rename if callable(rename) else (lambda n: rename.get(n, n))
     data.names = [fn(n) for n in data.names]
     if len(set(data.names)) != len(data.names):

@@ -66,6 +66,19 @@ def write_body_stage(
     -------
     Usd.Stage
         The stage written (SkelRoot ``root`` with ``Skeleton``, ``Mesh`` and ``Anim``).
+
+    Example
+    -------
+    >>> import os, tempfile
+    >>> from usdgarment.body import capsule_body
+    >>> from usdgarment.usd import read_body
+    >>> folder = tempfile.TemporaryDirectory()
+    >>> path = os.path.join(folder.name, "body.usda")
+    >>> _ = write_body_stage(path, capsule_body())
+    >>> body = read_body(path)  # read back: points in cm, a rest pose and three poses
+    >>> body.points.shape, body.prim, len(body.times)
+    ((868, 3), '/Body/Mesh', 4)
+    >>> folder.cleanup()
     """
     from usdgarment.body.capsule import CAPSULE_POSES
 

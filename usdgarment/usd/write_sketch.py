@@ -39,6 +39,21 @@ def write_sketch(
     -------
     Usd.Prim
         The sketch prim.
+
+    Example
+    -------
+    >>> import numpy as np
+    >>> from pxr import Usd, UsdGeom
+    >>> from usdgarment.usd import read_sketches
+    >>> stage = Usd.Stage.CreateInMemory()
+    >>> UsdGeom.SetStageMetersPerUnit(stage, 0.01)
+    True
+    >>> corners = np.array([[-20.0, 90], [20, 90], [15, 110], [-15, 110]])  # cm
+    >>> names = ["hem", "side_r", "waist", "side_l"]
+    >>> strokes = [(n, "contour", "front", corners[[i, (i + 1) % 4]]) for i, n in enumerate(names)]
+    >>> _ = write_sketch(stage, "/Sketches/skirt", strokes)
+    >>> [(s.prim, len(s.strokes)) for s in read_sketches(stage)]
+    [('/Sketches/skirt', 4)]
     """
     C, Ci, scale = _stage_to_cm(stage)
     sketch = stage.DefinePrim(path, "GarmentSketch")
