@@ -15,8 +15,8 @@ MODULES = ["usdgarment"] + sorted(
     m.name for m in pkgutil.walk_packages(usdgarment.__path__, "usdgarment.")
 )
 
-# Modules whose examples run a whole garment (sketch, develop, flatten: seconds each).
-SLOW = {"usdgarment.api"}
+# Modules whose examples build the mannequin's distance field or a whole garment (seconds).
+SLOW = {"usdgarment.api", "usdgarment.sketch.mirror", "usdgarment.sketch.sketch_garment"}
 
 # Public names that still have no example, by module. A name that gains one must leave
 # this list (the test says so); a new public name must come with its example.
@@ -25,8 +25,6 @@ MISSING = {
     "usdgarment.bake": {"assemble", "bake"},
     "usdgarment.body.field_cache": {"cached_distance_field"},
     "usdgarment.body.grading": {"grading_frame"},
-    "usdgarment.body.mannequin": {"MadeMannequin", "fit_mannequin"},
-    "usdgarment.body.measurements": {"girth", "measure_points"},
     "usdgarment.develop.approximate": {"approximate", "approximate_with_history"},
     "usdgarment.develop.glue": {"Glue", "glue"},
     "usdgarment.develop.local_fit": {"LocalFit", "local_fit"},
@@ -73,8 +71,6 @@ MISSING = {
     "usdgarment.patterns.stretch": {"face_stretch"},
     "usdgarment.patterns.svg": {"write_svg"},
     "usdgarment.patterns.texture": {"write_checker"},
-    "usdgarment.sketch.mirror": {"mirror_symmetric"},
-    "usdgarment.sketch.sketch_garment": {"sketch_garment"},
     "usdgarment.usd.folds_demo": {"folds_demo", "write_folds_demo"},
     "usdgarment.usd.skeleton_edit": {"drop_joints", "insert_joints"},
 }

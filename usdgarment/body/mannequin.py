@@ -174,6 +174,17 @@ class MadeMannequin:
     weights : target name -> weight used.
     measurements : what :func:`measure_points` measures on ``points``.
     request : the requested height and girths, cm, and the sex.
+
+    Example
+    -------
+    >>> import usdgarment as ug
+    >>> from usdgarment.body.measurements import arm_vertices
+    >>> from usdgarment.usd import read_body
+    >>> base = read_body(ug.example("skirt"))
+    >>> made = fit_mannequin(height=175, chest=96, waist=80, hips=100, sex="male",
+    ...                      faces=base.faces, arms=arm_vertices(base))
+    >>> made.points.shape == base.points.shape, sorted(made.request)[:2]
+    (True, ['chest', 'height'])
     """
 
     points: NDArray[np.float64]
@@ -243,6 +254,18 @@ def fit_mannequin(
     ValueError
         An unknown sex, a non-finite or non-positive measurement, or a request the targets
         cannot reach within 1 cm (the message says which girth, and what was reached).
+
+    Example
+    -------
+    >>> import usdgarment as ug
+    >>> from usdgarment.body.measurements import arm_vertices
+    >>> from usdgarment.usd import read_body
+    >>> base = read_body(ug.example("skirt"))
+    >>> made = fit_mannequin(height=175, chest=96, waist=80, hips=100, sex="male",
+    ...                      faces=base.faces, arms=arm_vertices(base))
+    >>> m = made.measurements
+    >>> round(m.height, 1), round(m.chest, 1), round(m.waist, 1), round(m.hips, 1)
+    (175.0, 96.0, 80.0, 100.0)
     """
     if sex not in SEXES:
         raise ValueError(f"sex must be one of {', '.join(SEXES)}, got {sex!r}")

@@ -93,7 +93,18 @@ def _hull_perimeter(P: NDArray[np.float64]) -> float:
 
 def girth(points: ArrayLike, faces: ArrayLike, y: float) -> float:
     """Tape-measure girth (cm) of the mesh at height ``y``: the perimeter of the convex
-    hull of its horizontal cross-section."""
+    hull of its horizontal cross-section.
+
+    Example
+    -------
+    >>> import usdgarment as ug
+    >>> from usdgarment.usd import read_body
+    >>> body = read_body(ug.example("skirt"))
+    >>> arms = arm_vertices(body)
+    >>> torso = body.faces[~arms[body.faces].any(axis=1)]  # the arms left out
+    >>> round(girth(body.points, torso, 108.4), 1)  # at the waist's height, cm
+    66.9
+    """
     V = np.asarray(points, np.float64)
     return _hull_perimeter(_cross_section(V, np.asarray(faces, np.int64), float(y)))
 
@@ -137,6 +148,16 @@ def measure_points(
     ValueError
         Bad shapes, or no arm/torso junction or crotch to be found (not a standing body
         with arms and legs).
+
+    Example
+    -------
+    >>> import usdgarment as ug
+    >>> from usdgarment.usd import read_body
+    >>> body = read_body(ug.example("skirt"))
+    >>> arms = arm_vertices(body)
+    >>> m = measure_points(body.points, body.faces, arms)
+    >>> round(m.waist, 1), round(m.waist_y, 1)  # cm
+    (66.9, 108.4)
     """
     V = np.asarray(points, np.float64)
     F = np.asarray(faces, np.int64)

@@ -72,6 +72,19 @@ def mirror_symmetric(g: GarmentMesh, snap: float) -> GarmentMesh | None:
     ----------
     g : the garment (cm), made from a mirror-symmetric sketch.
     snap : cm; vertices nearer than this to x = 0 are moved onto it first.
+
+    Example
+    -------
+    >>> import usdgarment as ug
+    >>> from usdgarment.body import cached_distance_field
+    >>> from usdgarment.sketch import sketch_garment as ug_sketch_garment
+    >>> scene = ug.load(ug.example("skirt"))
+    >>> body = scene.body
+    >>> field = cached_distance_field(body.points, body.faces, 1.0, cache_dir=None)
+    >>> garment = ug_sketch_garment(scene.sketches[0], field, body.points)
+    >>> mirrored = mirror_symmetric(garment, snap=0.6)  # the skirt is drawn symmetric
+    >>> mirrored is not None and len(mirrored.F) == len(garment.F)
+    True
     """
     V = g.V.copy()
     F = g.F

@@ -150,6 +150,19 @@ def sketch_garment(
         its region from border to border, a dart outside any panel (or not opening from a
         panel border), a sketch drawn entirely off the body, a panel that is not a
         topological disk.
+
+    Example
+    -------
+    >>> import usdgarment as ug
+    >>> from usdgarment.body import cached_distance_field
+    >>> scene = ug.load(ug.example("skirt"))
+    >>> body = scene.body
+    >>> field = cached_distance_field(body.points, body.faces, 1.0, cache_dir=None)
+    >>> garment = sketch_garment(scene.sketches[0], field, body.points)
+    >>> garment.panel_names, [s.kind for s in garment.seams].count("dart")
+    (('front', 'back'), 4)
+    >>> bool(field.sample(garment.V).min() >= scene.sketches[0].offset - 0.05)  # kept off the body
+    True
     """
     L, offset, both = _settings(sketch)
     pieces = chain_contour(sketch, join_tolerance)
