@@ -45,8 +45,7 @@ MISSING = {
         "step_summary",
     },
     "usdgarment.dress.to_3d": {"lift_control_grid"},
-    "usdgarment.editor.server": {"make_server", "serve"},
-    "usdgarment.editor.session": {"EditSession"},
+    "usdgarment.editor.server": {"serve"},
     "usdgarment.farm.dask_bake": {"bake_chunk", "bake_on_dask"},
     "usdgarment.farm.opencue_job": {"opencue_job"},
     "usdgarment.flatten.abf": {"ABFInfo", "abf", "true_size"},
@@ -71,7 +70,7 @@ MISSING = {
     "usdgarment.patterns.stretch": {"face_stretch"},
     "usdgarment.patterns.svg": {"write_svg"},
     "usdgarment.patterns.texture": {"write_checker"},
-    "usdgarment.usd.folds_demo": {"folds_demo", "write_folds_demo"},
+    "usdgarment.usd.folds_demo": {"folds_demo"},
     "usdgarment.usd.skeleton_edit": {"drop_joints", "insert_joints"},
 }
 

@@ -54,7 +54,25 @@ def asset_bytes(name: str) -> bytes:
 def make_server(
     session: EditSession, host: str = "127.0.0.1", port: int = 8765
 ) -> ThreadingHTTPServer:
-    """The HTTP server of ``session`` (not yet serving); port 0 picks a free one."""
+    """The HTTP server of ``session`` (not yet serving); port 0 picks a free one.
+
+    Example
+    -------
+    >>> import os, tempfile
+    >>> from usdgarment.body import capsule_body
+    >>> from usdgarment.usd import write_body_stage
+    >>> folder = tempfile.TemporaryDirectory()
+    >>> stage = os.path.join(folder.name, "body.usda")
+    >>> _ = write_body_stage(stage, capsule_body())
+    >>> from usdgarment.editor.session import EditSession
+    >>> session = EditSession(stage)
+    >>> server = make_server(session, port=0)  # port 0: any free one; not serving yet
+    >>> server.server_address[0]
+    '127.0.0.1'
+    >>> server.server_close()
+    >>> session.close()
+    >>> folder.cleanup()
+    """
     token = secrets.token_hex(16)
 
     class Handler(EditorHandler):

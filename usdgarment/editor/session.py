@@ -41,6 +41,20 @@ class EditSession:
     stage : path of an existing stage with a skinned body (``InputError`` otherwise).
     sketch : name of the GarmentSketch to edit; default the stage's first, else a new
         one named after the stage's file.
+
+    Example
+    -------
+    >>> import os, tempfile
+    >>> from usdgarment.body import capsule_body
+    >>> from usdgarment.usd import write_body_stage
+    >>> folder = tempfile.TemporaryDirectory()
+    >>> stage = os.path.join(folder.name, "body.usda")
+    >>> _ = write_body_stage(stage, capsule_body())
+    >>> session = EditSession(stage)  # no sketch yet: a new one named after the file
+    >>> session.drawing.name, len(session.drawing.strokes), session.template_svg[:5]
+    ('body', 0, b'<?xml')
+    >>> session.close()
+    >>> folder.cleanup()
     """
 
     def __init__(self, stage: str | Path, sketch: str | None = None):

@@ -45,6 +45,19 @@ def write_folds_demo(
     Raises
     ------
     ValueError naming the mesh for bad shapes, indices or names.
+
+    Example
+    -------
+    >>> import os, tempfile
+    >>> import numpy as np
+    >>> from pxr import Usd
+    >>> folder = tempfile.TemporaryDirectory()
+    >>> V, F = np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0]]), np.array([[0, 1, 2]])
+    >>> path = write_folds_demo(os.path.join(folder.name, "demo.usda"), [("tri", V, F)])
+    >>> stage = Usd.Stage.Open(str(path))
+    >>> [str(p.GetPath()) for p in stage.Traverse()]
+    ['/FoldsDemo', '/FoldsDemo/tri']
+    >>> folder.cleanup()
     """
     path = Path(path)
     stage = Usd.Stage.CreateInMemory(path.name)
