@@ -48,7 +48,7 @@ def _standin():
 def _load():
     """(body or None, V, F, load seconds)."""
     try:
-        from usdgarment._resources import resource_dir
+        from usdgarment import resource_dir
         from usdgarment.usd import read_body
 
         rigs = resource_dir("rigs")

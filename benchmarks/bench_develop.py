@@ -24,10 +24,10 @@ import numpy as np
 import scipy.sparse.linalg as spla
 
 from usdgarment.develop import approximate_with_history
-from usdgarment.develop._mesh import face_normals
 from usdgarment.develop.glue import Glue
 from usdgarment.develop.local_fit import fit_normals
 from usdgarment.develop.transform import _transform
+from usdgarment.geometry import face_normals
 
 
 def _panel(k):

@@ -28,7 +28,7 @@ import numpy as np
 
 
 def _inputs(name):
-    from usdgarment._resources import resource_dir
+    from usdgarment import resource_dir
     from usdgarment.pipeline import run
     from usdgarment.products import patterns_of
 
@@ -39,7 +39,7 @@ def _inputs(name):
 
 def bench_dress():
     import usdgarment  # noqa: F401
-    from usdgarment._resources import resource_dir
+    from usdgarment import resource_dir
     from usdgarment.dress import penetration
     from usdgarment.products import dressing_of
     from usdgarment.usd.write_garment import write_folds

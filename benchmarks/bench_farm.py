@@ -42,7 +42,7 @@ def _long_shot(folder: Path) -> Path:
     """A copy of the pant leg input whose animation has N_FRAMES frames (0..N-1)."""
     from pxr import Usd, UsdSkel, Vt
 
-    from usdgarment._resources import resource_dir
+    from usdgarment import resource_dir
 
     src = resource_dir("examples") / "pantleg" / "pantleg.usda"
     rig = (resource_dir("rigs") / "makehuman.usda").resolve()

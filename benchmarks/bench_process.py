@@ -14,7 +14,7 @@ EXAMPLES = ("skirt", "shirt", "bra", "miniskirt", "pantleg", "skirt_nodarts")
 
 
 def _process_all() -> dict:
-    from usdgarment._resources import resource_dir
+    from usdgarment import resource_dir
     from usdgarment.pipeline import process
 
     figures = {}

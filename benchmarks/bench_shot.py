@@ -51,7 +51,7 @@ SHOT_ANIMATION = "/Mannequin/Skeleton/Shot"
 
 
 def _shot():
-    from usdgarment._resources import resource_dir
+    from usdgarment import resource_dir
 
     return resource_dir("examples") / "shot" / "shot.usda"
 

@@ -13,7 +13,7 @@ EXAMPLES = ("skirt", "shirt", "bra", "miniskirt", "pantleg", "skirt_nodarts")
 
 
 def _sketch() -> dict:
-    from usdgarment._resources import resource_dir
+    from usdgarment import resource_dir
     from usdgarment.body import DistanceField
     from usdgarment.sketch import sketch_garment
     from usdgarment.usd.read_sketch import read_sketches

@@ -79,4 +79,4 @@ def __dir__() -> list[str]:
     return sorted(set(globals()) | set(_LAZY))
 
 
-__all__ = ["InputError", "__version__", *sorted(_LAZY)]
+__all__ = ["InputError", "__version__", "resource_dir", *sorted(_LAZY)]

@@ -10,6 +10,12 @@ def resource_dir(name: str) -> Path:
 
     A checkout or editable install has it beside the package; a wheel carries a copy
     under ``usdgarment/_data``.
+
+    Example
+    -------
+    >>> import usdgarment as ug
+    >>> (ug.resource_dir("rigs") / "makehuman.usda").is_file()
+    True
     """
     for candidate in (_PACKAGE.parent / name, _PACKAGE / "_data" / name):
         if candidate.is_dir():

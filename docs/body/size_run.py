@@ -14,7 +14,7 @@ import numpy as np
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parents[1]))
 
-from usdgarment._resources import resource_dir  # noqa: E402
+from usdgarment import resource_dir  # noqa: E402
 from usdgarment.pipeline import run  # noqa: E402
 from usdgarment.preview import render, save_png  # noqa: E402
 

@@ -15,7 +15,7 @@ field and ``clearance=`` the sketch's offset (the pipeline does not pass them).
 import sys
 import time
 
-from usdgarment._resources import resource_dir
+from usdgarment import resource_dir
 from usdgarment.develop import approximate_with_history
 from usdgarment.pipeline import flatten_panels, run
 

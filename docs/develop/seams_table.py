@@ -13,7 +13,7 @@ pattern lengths (cm) and their relative difference.
 
 import sys
 
-from usdgarment._resources import resource_dir
+from usdgarment import resource_dir
 from usdgarment.flatten import abf
 from usdgarment.geometry import polyline_length
 from usdgarment.metrics import l2_stretch

@@ -30,7 +30,7 @@ def dense_rig(between: int, out: Path) -> Path:
     pose to the next (9 * between + 1 time codes); returns its path."""
     from pxr import Gf, Usd, UsdSkel, Vt
 
-    from usdgarment._resources import resource_dir
+    from usdgarment import resource_dir
 
     stage = Usd.Stage.Open(str(resource_dir("rigs") / "makehuman.usda"))
     anim = next(UsdSkel.Animation(p) for p in stage.Traverse() if p.IsA(UsdSkel.Animation))
@@ -57,7 +57,7 @@ def dense_rig(between: int, out: Path) -> Path:
 
 def inputs(example: str):
     """The pipeline's result and patterns for an example."""
-    from usdgarment._resources import resource_dir
+    from usdgarment import resource_dir
     from usdgarment.pipeline import run
     from usdgarment.products import patterns_of
 

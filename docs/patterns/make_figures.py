@@ -15,7 +15,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from usdgarment._resources import resource_dir
+from usdgarment import resource_dir
 from usdgarment.patterns import make_pieces, write_pdf
 from usdgarment.patterns.pdf import MARGIN, nested_layout
 from usdgarment.pipeline import run
