@@ -71,7 +71,7 @@ MISSING = {
     "usdgarment.patterns.svg": {"write_svg"},
     "usdgarment.patterns.texture": {"write_checker"},
     "usdgarment.usd.folds_demo": {"folds_demo"},
-    "usdgarment.usd.skeleton_edit": {"drop_joints", "insert_joints"},
+    "usdgarment.usd.skeleton_edit": {"insert_joints"},
 }
 
 

@@ -257,7 +257,23 @@ def _dense(data: SkelData, J: int) -> NDArray[np.float64]:
 
 
 def drop_joints(data: SkelData, drop: Callable[[str], bool]) -> SkelData:
-    """Remove the joints whose name ``drop`` accepts, with all their descendants."""
+    """Remove the joints whose name ``drop`` accepts, with all their descendants (their
+    skin weights go to the nearest kept ancestor); ``data`` is edited in place and returned.
+
+    Example
+    -------
+    >>> import os, tempfile
+    >>> from usdgarment.body import capsule_body
+    >>> from usdgarment.usd.write_body import write_body_stage
+    >>> folder = tempfile.TemporaryDirectory()
+    >>> path = os.path.join(folder.name, "body.usda")
+    >>> _ = write_body_stage(path, capsule_body())
+    >>> data = read_skel(path)
+    >>> data = drop_joints(data, lambda name: name == "thigh_l")  # edits data, returns it
+    >>> len(data.names), [n for n in ("thigh_l", "calf_l", "foot_l") if n in data.names]
+    (18, [])
+    >>> folder.cleanup()
+    """
     J = len(data.names)
     gone = np.zeros(J, bool)
     for j in range(J):
