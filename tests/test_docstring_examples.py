@@ -30,7 +30,6 @@ MISSING = {
     "usdgarment.develop.local_fit": {"LocalFit", "local_fit"},
     "usdgarment.develop.tradeoff_plot": {"plot_tradeoff"},
     "usdgarment.develop.transform": {"Transformed", "transform_triangles"},
-    "usdgarment.drawing.template": {"BodyPicture", "body_pictures"},
     "usdgarment.dress.body_parts": {"BodyPart", "body_parts"},
     "usdgarment.dress.control_mesh": {"ControlGrid", "fit_control_mesh"},
     "usdgarment.dress.penetration": {"penetration"},

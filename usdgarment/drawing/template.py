@@ -29,6 +29,16 @@ class BodyPicture:
     image : (h,w,4) uint8 RGBA shading, transparent off the body; it spans the view's
         rectangle ``Sheet.view_box(side)`` exactly.
     outline : closed loops (k,2) float64 in page mm, the body's outline in this view.
+
+    Example
+    -------
+    >>> from usdgarment.body import capsule_body
+    >>> from usdgarment.drawing import sheet_for_body
+    >>> body = capsule_body()
+    >>> sheet = sheet_for_body(body.points)
+    >>> front, back = body_pictures(body.points, body.faces, sheet, px_per_cm=1.0)
+    >>> len(front.outline), front.outline[0].shape[1]  # one closed loop, in page mm
+    (1, 2)
     """
 
     side: str
@@ -49,6 +59,16 @@ def body_pictures(
 
     ``px_per_cm`` sets the shading's resolution (4: one pixel per 2.5 mm); the outline is
     traced on the same pixels and smoothed, so it is within about one pixel of the body.
+
+    Example
+    -------
+    >>> from usdgarment.body import capsule_body
+    >>> from usdgarment.drawing import sheet_for_body
+    >>> body = capsule_body()
+    >>> sheet = sheet_for_body(body.points)
+    >>> front, back = body_pictures(body.points, body.faces, sheet, px_per_cm=1.0)
+    >>> front.side, back.side, front.image.shape  # 160 x 190 cm at one pixel per cm, RGBA
+    ('front', 'back', (190, 160, 4))
     """
     V = np.asarray(V, dtype=np.float64)
     F = np.asarray(F, dtype=np.int64)
