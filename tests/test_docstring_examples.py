@@ -18,8 +18,9 @@ MODULES = ["usdgarment"] + sorted(
 # Modules whose examples build the mannequin's distance field or a whole garment (seconds).
 SLOW = {"usdgarment.api", "usdgarment.sketch.mirror", "usdgarment.sketch.sketch_garment"}
 
-# Public names that still have no example, by module. A name that gains one must leave
-# this list (the test says so); a new public name must come with its example.
+# Public names that still have no example, by module (`python tests/test_docstring_examples.py`
+# prints the table as it stands). A name that gains one must leave this list (the test
+# says so); a new public name must come with its example.
 MISSING = {
     "usdgarment.approved": {"ApprovedGarment", "garment_of_input", "load_garment"},
     "usdgarment.bake": {"assemble", "bake"},
@@ -121,3 +122,13 @@ def test_every_public_name_shows_an_example():
     done = {m: sorted(n - missing.get(m, set())) for m, n in MISSING.items()}
     done = {m: n for m, n in done.items() if n}
     assert not done, f"these have an example now: remove them from MISSING: {done}"
+
+
+if __name__ == "__main__":
+    # Print the MISSING table as it stands (paste it over the one above after adding
+    # examples, or after a merge brings new modules).
+    print("MISSING = {")
+    for module, names in sorted(public_without_example().items()):
+        listed = ", ".join(f'"{n}"' for n in sorted(names))
+        print(f'    "{module}": {{{listed}}},')
+    print("}")
