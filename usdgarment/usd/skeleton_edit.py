@@ -46,17 +46,10 @@ class SkelData:
 
     Example
     -------
-    >>> import os, tempfile
-    >>> from usdgarment.body import capsule_body
-    >>> from usdgarment.usd import read_body
-    >>> from usdgarment.usd.write_body import write_body_stage
-    >>> folder = tempfile.TemporaryDirectory()
-    >>> path = os.path.join(folder.name, "body.usda")
-    >>> _ = write_body_stage(path, capsule_body())
-    >>> data = read_skel(path)
+    >>> import usdgarment as ug
+    >>> data = read_skel(ug.resource_dir("rigs") / "makehuman.usda")
     >>> data.parents[:3].tolist(), data.mesh_path
-    ([-1, 0, 1], '/Body/Mesh')
-    >>> folder.cleanup()
+    ([-1, 0, 1], '/Mannequin/Body')
     """
 
     stage: Usd.Stage
@@ -87,17 +80,10 @@ def read_skel(stage_or_path: str | Path | Usd.Stage) -> SkelData:
 
     Example
     -------
-    >>> import os, tempfile
-    >>> from usdgarment.body import capsule_body
-    >>> from usdgarment.usd import read_body
-    >>> from usdgarment.usd.write_body import write_body_stage
-    >>> folder = tempfile.TemporaryDirectory()
-    >>> path = os.path.join(folder.name, "body.usda")
-    >>> _ = write_body_stage(path, capsule_body())
-    >>> data = read_skel(path)
+    >>> import usdgarment as ug
+    >>> data = read_skel(ug.resource_dir("rigs") / "makehuman.usda")
     >>> data.names[:3], len(data.names), data.bind.shape
-    (['root', 'pelvis', 'spine_01'], 21, (21, 4, 4))
-    >>> folder.cleanup()
+    (['Root', 'pelvis', 'spine_01'], 53, (53, 4, 4))
     """
     src = (
         stage_or_path
@@ -165,18 +151,14 @@ def write_skel(data: SkelData, path: str | Path) -> Path:
     Example
     -------
     >>> import os, tempfile
-    >>> from usdgarment.body import capsule_body
     >>> from usdgarment.usd import read_body
-    >>> from usdgarment.usd.write_body import write_body_stage
-    >>> folder = tempfile.TemporaryDirectory()
-    >>> path = os.path.join(folder.name, "body.usda")
-    >>> _ = write_body_stage(path, capsule_body())
-    >>> data = read_skel(path)
-    >>> renamed = rename_joints(data, {"root": "Root"})
-    >>> out = write_skel(renamed, os.path.join(folder.name, "out.usda"))
-    >>> read_body(out).joint_names[:2]
-    ('Root', 'Root/pelvis')
-    >>> folder.cleanup()
+    >>> import usdgarment as ug
+    >>> data = read_skel(ug.resource_dir("rigs") / "makehuman.usda")
+    >>> with tempfile.TemporaryDirectory() as folder:
+    ...     out = write_skel(rename_joints(data, {"Root": "root"}), os.path.join(folder, "a.usda"))
+    ...     names = read_body(out).joint_names[:2]
+    >>> names
+    ('root', 'root/pelvis')
     """
     stage = data.stage
     paths = Vt.TokenArray(_paths(data.names, data.parents))
@@ -223,17 +205,10 @@ def rename_joints(data: SkelData, rename: Mapping[str, str] | Callable[[str], st
 
     Example
     -------
-    >>> import os, tempfile
-    >>> from usdgarment.body import capsule_body
-    >>> from usdgarment.usd import read_body
-    >>> from usdgarment.usd.write_body import write_body_stage
-    >>> folder = tempfile.TemporaryDirectory()
-    >>> path = os.path.join(folder.name, "body.usda")
-    >>> _ = write_body_stage(path, capsule_body())
-    >>> data = read_skel(path)
-    >>> rename_joints(data, {"root": "Root"}).names[:2]
-    ['Root', 'pelvis']
-    >>> folder.cleanup()
+    >>> import usdgarment as ug
+    >>> data = read_skel(ug.resource_dir("rigs") / "makehuman.usda")
+    >>> rename_joints(data, {"Root": "root"}).names[:2]
+    ['root', 'pelvis']
     """
     fn = rename if callable(rename) else (lambda n: rename.get(n, n))
     data.names = [fn(n) for n in data.names]
@@ -262,17 +237,11 @@ def drop_joints(data: SkelData, drop: Callable[[str], bool]) -> SkelData:
 
     Example
     -------
-    >>> import os, tempfile
-    >>> from usdgarment.body import capsule_body
-    >>> from usdgarment.usd.write_body import write_body_stage
-    >>> folder = tempfile.TemporaryDirectory()
-    >>> path = os.path.join(folder.name, "body.usda")
-    >>> _ = write_body_stage(path, capsule_body())
-    >>> data = read_skel(path)
+    >>> import usdgarment as ug
+    >>> data = read_skel(ug.resource_dir("rigs") / "makehuman.usda")
     >>> data = drop_joints(data, lambda name: name == "thigh_l")  # edits data, returns it
-    >>> len(data.names), [n for n in ("thigh_l", "calf_l", "foot_l") if n in data.names]
-    (18, [])
-    >>> folder.cleanup()
+    >>> len(data.names), [n for n in ("thigh_l", "calf_l", "foot_l", "ball_l") if n in data.names]
+    (49, [])
     """
     J = len(data.names)
     gone = np.zeros(J, bool)
