@@ -71,7 +71,6 @@ MISSING = {
     "usdgarment.patterns.svg": {"write_svg"},
     "usdgarment.patterns.texture": {"write_checker"},
     "usdgarment.usd.folds_demo": {"folds_demo"},
-    "usdgarment.usd.skeleton_edit": {"insert_joints"},
 }
 
 

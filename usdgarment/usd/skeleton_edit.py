@@ -308,6 +308,14 @@ def insert_joints(
         take their weight to the twist joint of their stretch of the bone (needs
         ``points``, the mesh's rest points in stage units; without it no weight moves).
     ends : joints that get an unweighted leaf ``<joint>_end``, one bone length beyond.
+
+    Example
+    -------
+    >>> import usdgarment as ug
+    >>> data = read_skel(ug.resource_dir("rigs") / "makehuman.usda")  # 53 joints
+    >>> data = insert_joints(data, twists=[("upperarm_l", "lowerarm_l", 2)], ends=["head"])
+    >>> len(data.names), [n for n in data.names if "twist" in n or n.endswith("_end")]
+    (56, ['upperarm_l_twist1', 'upperarm_l_twist2', 'head_end'])
     """
     for joint, child, count in twists:
         j = data.names.index(joint)
