@@ -25,7 +25,6 @@ MISSING = {
     "usdgarment.approved": {"ApprovedGarment", "garment_of_input", "load_garment"},
     "usdgarment.bake": {"assemble", "bake"},
     "usdgarment.body.field_cache": {"cached_distance_field"},
-    "usdgarment.body.grading": {"grading_frame"},
     "usdgarment.develop.approximate": {"approximate", "approximate_with_history"},
     "usdgarment.develop.glue": {"Glue", "glue"},
     "usdgarment.develop.local_fit": {"LocalFit", "local_fit"},

@@ -181,7 +181,20 @@ def grading_frame(
     """The grading frame of a body from its rest mesh, the part of each vertex (0 trunk,
     1 left arm, 2 right arm), its measurements (:func:`usdgarment.body.measure_points`),
     the height of its head joint, its arms' (2,3,2) front-view axes and the arm skin
-    weight of each vertex (default: 1 on the arms' vertices, 0 elsewhere)."""
+    weight of each vertex (default: 1 on the arms' vertices, 0 elsewhere).
+
+    Example
+    -------
+    >>> import numpy as np
+    >>> import usdgarment as ug
+    >>> from usdgarment.body import measure_body
+    >>> from usdgarment.usd import read_body
+    >>> body = read_body(ug.example("skirt"))
+    >>> f = body_frame(body)  # what body_frame gives, made again from its parts:
+    >>> g = grading_frame(f.points, f.faces, f.side, measure_body(body), f.levels[6], f.arm_axes)
+    >>> bool(np.array_equal(g.levels, f.levels)), g.arm_weight.shape
+    (True, (13380,))
+    """
     V = np.asarray(points, np.float64)
     F = np.asarray(faces, np.int64)
     side = np.asarray(side, np.int64)
