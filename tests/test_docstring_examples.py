@@ -15,8 +15,14 @@ MODULES = ["usdgarment"] + sorted(
     m.name for m in pkgutil.walk_packages(usdgarment.__path__, "usdgarment.")
 )
 
-# Modules whose examples build the mannequin's distance field or a whole garment (seconds).
-SLOW = {"usdgarment.api", "usdgarment.sketch.mirror", "usdgarment.sketch.sketch_garment"}
+# Modules whose examples build the mannequin's distance field, a whole garment or every
+# folds demo (seconds each).
+SLOW = {
+    "usdgarment.api",
+    "usdgarment.sketch.mirror",
+    "usdgarment.sketch.sketch_garment",
+    "usdgarment.usd.folds_demo",
+}
 
 # Public names that still have no example, by module (`python tests/test_docstring_examples.py`
 # prints the table as it stands). A name that gains one must leave this list (the test
@@ -69,7 +75,6 @@ MISSING = {
     "usdgarment.patterns.stretch": {"face_stretch"},
     "usdgarment.patterns.svg": {"write_svg"},
     "usdgarment.patterns.texture": {"write_checker"},
-    "usdgarment.usd.folds_demo": {"folds_demo"},
 }
 
 

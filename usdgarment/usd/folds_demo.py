@@ -110,6 +110,16 @@ def folds_demo(outdir: str | Path) -> list[Path]:
     layers and PNGs into ``outdir`` (created if missing).
 
     Returns the paths written (``.usda`` and ``.png``, in pairs), in the order of the demos.
+
+    Example
+    -------
+    >>> import tempfile
+    >>> with tempfile.TemporaryDirectory() as folder:
+    ...     written = [p.name for p in folds_demo(folder)]
+    >>> written[:4]
+    ['fig6_diamond.usda', 'fig6_diamond.png', 'fig6_twist.usda', 'fig6_twist.png']
+    >>> len(written)  # six demos, a layer and a picture each
+    12
     """
     from usdgarment.folds.demo import COLOUR, demo_meshes
     from usdgarment.preview import render, save_png
