@@ -59,6 +59,85 @@ def layout_from_angles(
     return np.column_stack([u.real, u.imag])
 
 
+def _dual_distances(G, seed: int) -> NDArray[np.float64]:
+    return sp.csgraph.shortest_path(G, unweighted=True, indices=seed)
+
+
+def layout_by_propagation(
+    F: NDArray[np.int64], n: int, angles: NDArray[np.float64], twin: NDArray[np.int64]
+) -> NDArray[np.float64]:
+    """2D positions that give every triangle the given angles, laid triangle by triangle.
+
+    For angles that satisfy the ABF constraints (triangle sums, wheel sums and the sine
+    condition at every interior vertex) a layout with exactly those angles exists and is
+    unique up to a similarity; here it is built without a linear solve. Triangles are
+    taken in breadth-first order of the face graph from a seed near its middle. In a
+    triangle (x, y, z) entered across its edge x -> y, the law of sines gives the other
+    edges as multiples of that one, ``z - x = (sin a_y / sin a_z) e^{i a_x} (y - x)`` and
+    ``z - y = (that factor - 1) (y - x)`` (complex numbers), so every edge vector is the
+    seed's edge times a product of per-triangle factors along the search tree; each new
+    vertex is then an old one plus its edge vector. Errors only add up this way (a
+    relative round-off and angle residual per triangle of the path), where laying a
+    vertex from the positions of the two before it (``z = x + c (y - x)``) multiplies
+    them: a mode of that recurrence grows geometrically with the depth.
+
+    A violation of the constraints accumulates along the search tree (about the angle
+    residual times the depth, relative to the panel size), where the least squares of
+    ``layout_from_angles`` spread it: use this for converged angles only.
+
+    F : (m,3) triangles; ``twin`` : (3m,) opposite half-edge of half-edge ``3 t + k``
+    (``F[t, k] -> F[t, k+1]``) or -1 on the border (``DiskTopology.twin``); angles : (3m,)
+    radians. Returns (n,2) float64 in an arbitrary similarity frame (the caller scales
+    and places it).
+    """
+    m = len(F)
+    half = np.flatnonzero(twin >= 0)
+    G = sp.csr_matrix((np.ones(len(half)), (half // 3, twin[half] // 3)), shape=(m, m))
+    # The middle of a long path (ends found by two searches) as the seed: about half the
+    # depth of an arbitrary one, so half the accumulated error and fewer levels.
+    a = int(np.argmax(_dual_distances(G, 0)))
+    da = _dual_distances(G, a)
+    db = _dual_distances(G, int(np.argmax(da)))
+    seed = int(np.argmin(np.maximum(da, db) + 1e-3 * np.abs(da - db)))
+    depth, pred = sp.csgraph.shortest_path(
+        G, unweighted=True, indices=seed, return_predecessors=True
+    )
+    pred = pred.astype(np.int64)
+    # Half-edge of each triangle t (but the seed) that it shares with its parent.
+    across = np.where(twin >= 0, twin // 3, -1).reshape(m, 3)
+    k0 = np.argmax(across == pred[:, None], axis=1)
+    k0[seed] = 0
+    rows = np.arange(m)
+    k1, k2 = (k0 + 1) % 3, (k0 + 2) % 3
+    x, z = F[rows, k0], F[rows, k2]
+    ang = angles.reshape(m, 3)
+    c = np.sin(ang[rows, k1]) / np.sin(ang[rows, k2]) * np.exp(1j * ang[rows, k0])
+    # g[t, j]: half-edge j of t over the entry edge k0 of t.
+    g = np.empty((m, 3), complex)
+    g[rows, k0], g[rows, k1], g[rows, k2] = 1.0, c - 1.0, -c
+    # Entering t across its parent's half-edge (reversed): the factor over the parent's.
+    ok = rows != seed
+    par = np.where(ok, pred, 0)
+    shared = twin[3 * rows + k0] % 3
+    step = np.where(ok, -g[par, shared], 1.0)
+    edge = np.zeros(m, complex)
+    edge[seed] = 1.0
+    u = np.zeros(n, complex)
+    placed = np.zeros(n, bool)
+    u[F[seed, 1]] = 1.0
+    u[F[seed, 2]] = c[seed]
+    placed[F[seed]] = True
+    order = np.argsort(depth, kind="stable")
+    bounds = np.searchsorted(depth[order], np.arange(1, int(depth.max()) + 2))
+    for lo, hi in zip(bounds[:-1], bounds[1:], strict=True):
+        t = order[lo:hi]
+        edge[t] = edge[pred[t]] * step[t]
+        t = t[~placed[z[t]]]
+        u[z[t]] = u[x[t]] + c[t] * edge[t]
+        placed[z[t]] = True
+    return np.column_stack([u.real, u.imag])
+
+
 def tutte(V: NDArray[np.float64], F: NDArray[np.int64], topo: DiskTopology) -> NDArray[np.float64]:
     """Tutte embedding: boundary on a circle by 3D arc length, interior vertices at the
     mean of their neighbours. Never flips a triangle (Tutte 1963, Floater 2003)."""

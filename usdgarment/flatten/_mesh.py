@@ -36,8 +36,9 @@ class DiskTopology:
     """Corner/half-edge tables of a consistently oriented disk-topology triangle mesh.
 
     Corner ``c = 3 t + k`` is vertex ``F[t, k]``; its half-edge runs from ``F[t, k]`` to
-    ``F[t, k+1]``. Raises ValueError (naming ``F``) unless the mesh is one connected,
-    edge-manifold, consistently oriented disk with a single boundary loop.
+    ``F[t, k+1]``; ``twin[c]`` is the opposite half-edge (-1 on the boundary). Raises
+    ValueError (naming ``F``) unless the mesh is one connected, edge-manifold,
+    consistently oriented disk with a single boundary loop.
     """
 
     def __init__(self, F: NDArray[np.int64], n: int):
@@ -55,6 +56,7 @@ class DiskTopology:
         opp = np.searchsorted(key[order], b * n + a)
         opp = np.minimum(opp, len(key) - 1)
         has_twin = key[order][opp] == b * n + a
+        self.twin = np.where(has_twin, order[opp], -1)
         nb = int(np.count_nonzero(~has_twin))
         if nb == 0:
             raise ValueError("F is a closed surface; flattening needs a disk (cut it open)")

@@ -12,13 +12,23 @@ import scipy.sparse as sp
 from numpy.typing import ArrayLike, NDArray
 
 from usdgarment.flatten._border import refine
-from usdgarment.flatten._layout import far_pair, layout_from_angles, place, tutte
+from usdgarment.flatten._layout import (
+    far_pair,
+    layout_by_propagation,
+    layout_from_angles,
+    place,
+    tutte,
+)
 from usdgarment.flatten._mesh import DiskTopology, check_panel, corner_angles, signed_areas
 from usdgarment.flatten._solve import SPDSolver, one_blas_thread
 
 log = logging.getLogger(__name__)
 
 __all__ = ["ABFInfo", "abf", "true_size"]
+
+# KKT residual (radians) below which the angles are laid out by propagation: its error
+# grows with the residual times the search depth (at most a few hundred triangles).
+_PROPAGATE_BELOW = 1e-8
 
 
 @dataclass(frozen=True)
@@ -96,7 +106,13 @@ def _constraints(alpha, topo):
 
 
 class _VertexJacobian:
-    """J2, the Jacobian of the interior-vertex constraints (2k x 3m); fixed pattern."""
+    """J2, the Jacobian of the interior-vertex constraints (2k x 3m), and its transpose.
+
+    The pattern is fixed (rows: wheel then log-sine constraints; a corner's column holds
+    its wheel row and the log-sine rows of the two other vertices of its triangle, so no
+    entry repeats): both CSR structures are built once and each call only gathers the
+    values into them.
+    """
 
     def __init__(self, topo):
         k = len(topo.interior)
@@ -106,13 +122,23 @@ class _VertexJacobian:
         rows = np.concatenate([rw[self.mw], k + rn[self.mn], k + rp[self.mp]])
         cols = np.concatenate([c[self.mw], c[self.mn], c[self.mp]])
         self.shape = (2 * k, 3 * topo.m)
-        self.rows, self.cols = rows, cols
         self.ones = np.ones(np.count_nonzero(self.mw))
+        # Entry numbers (1-based, exact in float64) give each CSR slot its source entry.
+        label = np.arange(1, len(rows) + 1, dtype=np.float64)
+        pat = sp.csr_matrix((label, (rows, cols)), shape=self.shape)
+        patT = sp.csr_matrix((label, (cols, rows)), shape=self.shape[::-1])
+        self.csr = (pat.indices, pat.indptr, pat.data.astype(np.int64) - 1)
+        self.csrT = (patT.indices, patT.indptr, patT.data.astype(np.int64) - 1)
 
     def __call__(self, alpha):
+        """(J2, J2^T) as CSR matrices at the angles ``alpha``."""
         cot = 1.0 / np.tan(alpha)
         data = np.concatenate([self.ones, cot[self.mn], -cot[self.mp]])
-        return sp.csr_matrix((data, (self.rows, self.cols)), shape=self.shape)
+        (ind, ptr, src), (indT, ptrT, srcT) = self.csr, self.csrT
+        return (
+            sp.csr_matrix((data[src], ind, ptr), shape=self.shape),
+            sp.csr_matrix((data[srcT], indT, ptrT), shape=self.shape[::-1]),
+        )
 
 
 def _solve_angles(beta, topo, max_iterations, tolerance):
@@ -139,9 +165,9 @@ def _solve_angles(beta, topo, max_iterations, tolerance):
     k = len(topo.interior)
     w = 1.0 / beta**2
     J2of = _VertexJacobian(topo)
-    tt = np.repeat(np.arange(m), 9)
-    qr = 3 * tt + np.tile(np.repeat(np.arange(3), 3), m)  # 3x3 blocks of Q, row-major
-    qc = 3 * tt + np.tile(np.arange(3), 3 * m)
+    # Q's CSR structure: 3x3 blocks on the diagonal, stored row-major.
+    qc = 3 * np.repeat(np.arange(m), 9) + np.tile(np.arange(3), 3 * m)
+    qptr = np.arange(0, 9 * m + 1, 3)
     alpha = beta.copy()
     solver = None  # the reduced system's last factorisation (its order: one pattern)
     factored = 0
@@ -152,9 +178,9 @@ def _solve_angles(beta, topo, max_iterations, tolerance):
     it = 0
     for it in range(max_iterations + 1):
         c1, c2 = _constraints(alpha, topo)
-        J2 = J2of(alpha)
+        J2, J2T = J2of(alpha)
         g = 2.0 * w * (alpha - beta)
-        grad = g + np.repeat(mu1, 3) + J2.T @ mu2
+        grad = g + np.repeat(mu1, 3) + J2T @ mu2
         residual = max(
             np.abs(c1).max(), np.abs(c2).max() if k else 0.0, np.abs(grad / (2 * w)).max()
         )
@@ -178,22 +204,24 @@ def _solve_angles(beta, topo, max_iterations, tolerance):
                 np.einsum("ti,ij->tij", lb, np.eye(3))
                 - lb[:, :, None] * lb[:, None, :] / D[:, None, None]
             )
-            Q = sp.csr_matrix((Qb.ravel(), (qr, qc)), shape=(3 * m, 3 * m))
+            Q = sp.csr_matrix((Qb.ravel(), qc, qptr), shape=(3 * m, 3 * m))
             z = li * np.repeat(r1 / D, 3)
             rhs = c2 - J2 @ (y + z)
-            J2T = J2.T.tocsr()
             new = None
             if solver is not None:
                 # The last factorisation preconditions conjugate gradients on this step's
                 # system (S x computed as J2 (Q (J2^T x)), S never formed); refactor only
                 # when that does not converge in a few iterations.
-                new = _pcg(_Product(J2, Q, J2T), rhs, solver.solve, mu2)
+                # Far from the solution the step need not be exact (inexact Newton with
+                # a forcing term of order residual^2, which keeps quadratic convergence).
+                rtol = max(1e-11, min(1e-4, 0.1 * residual**2))
+                new = _pcg(_Product(J2, Q, J2T), rhs, solver.solve, mu2, rtol=rtol)
             if new is None:
                 solver = SPDSolver(J2 @ Q @ J2T, None if solver is None else solver.order)
                 new = solver.solve(rhs)
                 factored += 1
             mu2 = new
-            j2mu = J2.T @ mu2
+            j2mu = J2T @ mu2
         else:
             j2mu = np.zeros(3 * m)
         mu1 = (r1 - (j2mu * li).reshape(m, 3).sum(1)) / D
@@ -270,8 +298,11 @@ def abf(
     constraints of SLMB05, the sine one in log form). Boundary vertices, including the two
     lips of every dart slit, carry no vertex constraint, so darts open as wedges. Newton
     steps on the Lagrangian use the ABF++ reduced system (see ``_solve_angles``).
-    Positions follow from the angles by the least-squares reconstruction of SLMB05 Sec. 5
-    with two pinned vertices.
+    Positions follow from converged angles (KKT residual at most 1e-8 rad) triangle by
+    triangle along a breadth-first tree of the faces, without a linear solve (the angles
+    are consistent, so the layout is exact to round-off; ``layout_by_propagation``), and
+    otherwise from the least-squares reconstruction of SLMB05 Sec. 5 with two pinned
+    vertices, which spreads the inconsistency of unconverged angles.
 
     The pattern is then scaled so its area equals the 3D area, its area centroid is put at
     the origin and it is rotated so that ``direction`` (or, without it, the pattern's
@@ -384,7 +415,13 @@ def _abf(
         alpha, iters, residual, ok = beta, 0, np.inf, False
     converged = ok and residual <= tolerance
     UV = None
-    if ok:
+    if ok and residual <= min(tolerance, _PROPAGATE_BELOW):
+        # Converged angles are consistent: lay them out without a solve; the least
+        # squares below only where that flips (it never did on the benchmark set).
+        UV = layout_by_propagation(F, n, alpha, topo.twin)
+        if not np.all(np.isfinite(UV)) or np.any(signed_areas(F, UV) <= 0):
+            UV = None
+    if ok and UV is None:
         UV = layout_from_angles(F, n, alpha, pins)
         if not converged:
             log.warning(
