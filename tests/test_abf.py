@@ -483,3 +483,57 @@ def test_conjugate_gradients_with_a_nearby_factorisation():
     np.testing.assert_allclose(got, x, atol=1e-9 * np.abs(x).max())
     assert _pcg(lambda v: A @ v, b, near.solve, np.zeros(n), max_iterations=1) is None
     np.testing.assert_allclose(SPDSolver(A).solve(b), x, rtol=1e-10)
+
+
+def _shuffle(V, F, seed):
+    p = np.random.default_rng(seed).permutation(len(V))
+    inv = np.empty_like(p)
+    inv[p] = np.arange(len(p))
+    return V[p], inv[F]
+
+
+def test_propagation_lays_exact_angles_of_a_flat_mesh_exactly():
+    # A jittered flat grid, shuffled: its own angles are consistent, so the propagated
+    # layout must reproduce them, and its edge lengths up to one scale. Laying a vertex
+    # from the two before it (z = x + c (y - x)) loses this mesh entirely: errors there
+    # grow geometrically with the depth of the search tree.
+    from usdgarment.flatten._layout import layout_by_propagation
+
+    n = 60
+    x, y = np.meshgrid(np.arange(n + 1.0), np.arange(n + 1.0), indexing="ij")
+    V = np.column_stack([x.ravel(), y.ravel(), np.zeros(x.size)])
+    V[:, :2] += np.random.default_rng(0).uniform(-0.2, 0.2, (len(V), 2))
+    V, F = _shuffle(V, _quad_grid(n, n), 1)
+    assert np.all(signed_areas(F, V[:, :2]) > 0)
+    a = corner_angles(V, F)
+    UV = layout_by_propagation(F, len(V), a, DiskTopology(F, len(V)).twin)
+    assert np.all(signed_areas(F, UV) > 0)
+    got = corner_angles(np.column_stack([UV, np.zeros(len(UV))]), F)
+    np.testing.assert_allclose(got, a, atol=1e-9)
+    ratio = _edge_lengths(UV, F) / _edge_lengths(V, F)
+    np.testing.assert_allclose(ratio, np.median(ratio), rtol=1e-9)
+
+
+@pytest.mark.parametrize("shuffle", [False, True])
+def test_propagated_layout_is_as_good_as_the_least_squares_one(shuffle):
+    # The fast path (converged angles laid without a solve) against the least squares
+    # reconstruction of the same angles: the same pattern up to a similarity, so the
+    # same angle error and no flip.
+    import importlib
+
+    from usdgarment.flatten._layout import far_pair, layout_from_angles
+
+    abf_module = importlib.import_module("usdgarment.flatten.abf")
+    V, F = _sphere_cap(np.pi / 2, nr=30, nt=60)
+    V = V * [1.0, 0.8, 1.0]
+    if shuffle:
+        V, F = _shuffle(V, F, 2)
+    UV, info = abf(V, F, return_info=True)
+    assert info.method == "abf++" and info.residual <= 1e-8
+    slow = layout_from_angles(F, len(V), info.angles, far_pair(V))
+    slow = abf_module.place(V, F, slow, None)
+    assert np.all(signed_areas(F, UV) > 0)
+    fast_error = metrics.angle_error(V, F, UV)
+    assert fast_error <= metrics.angle_error(V, F, slow) + 1e-9
+    ratio = _edge_lengths(UV, F) / _edge_lengths(slow, F)
+    np.testing.assert_allclose(ratio, 1.0, rtol=1e-7)
