@@ -154,37 +154,39 @@ def keep_border_lengths(
         np.linalg.norm(np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]]), axis=1).sum()
     )
     scale = float(np.median(np.linalg.norm(dP, axis=1)))
-    e = np.take(U, hi, axis=0) - np.take(U, hj, axis=0)
-    length = np.sqrt((e * e).sum(1))
+    dU = np.take(U, hi, axis=0) - np.take(U, hj, axis=0)
+    length = np.sqrt((dU * dU).sum(1))
     m = len(F)
     nh = len(hi)
-    wx, wy = hw * dP[:, 0], hw * dP[:, 1]
+    # Half-edge arrays hold the three half-edges of every triangle as three blocks of m:
+    # seen as (3, m) they broadcast against per-triangle values without tiling.
+    wx, wy = (hw * dP[:, 0]).reshape(3, m), (hw * dP[:, 1]).reshape(3, m)
+    # Columns: the rest shapes' pull (x, y), then the held edges' pull (x, y); both
+    # together when s stays 1. Every slot that is not zero is rewritten each iteration.
+    cols = 4 if true_area else 2
+    r = np.zeros((nh + len(bi), cols))
+    wbl = (wb * blen)[:, None]
     s_area = 1.0
     it = 0
     while it < max_iterations:
         it += 1
-        # np.take: row gathers several times as fast as U[hi] (the same values).
-        dU = np.take(U, hi, axis=0) - np.take(U, hj, axis=0)
+        # dU: the current layout's half-edge vectors (the last iteration's new ones).
         # S = sum over a triangle's half-edges of w dU dPᵀ; only the rotation part is used.
-        ux, uy = dU[:, 0], dU[:, 1]
-        s00 = (ux * wx).reshape(3, m).sum(0)
-        s01 = (ux * wy).reshape(3, m).sum(0)
-        s10 = (uy * wx).reshape(3, m).sum(0)
-        s11 = (uy * wy).reshape(3, m).sum(0)
+        ux, uy = dU[:, 0].reshape(3, m), dU[:, 1].reshape(3, m)
+        s00 = (ux * wx).sum(0)
+        s01 = (ux * wy).sum(0)
+        s10 = (uy * wx).sum(0)
+        s11 = (uy * wy).sum(0)
         # The rotation nearest to S (its polar factor), in closed form for 2 x 2.
         cs, sn = s00 + s11, s10 - s01
         h = np.hypot(cs, sn)
         h[h == 0] = 1.0
-        c, s = np.tile(cs / h, 3), np.tile(sn / h, 3)
-        c[np.tile(cs == 0, 3) & (np.tile(sn, 3) == 0)] = 1.0
+        c, s = cs / h, sn / h
+        c[(cs == 0) & (sn == 0)] = 1.0
         d = np.take(dU, border, axis=0)
-        d = d / np.maximum(np.sqrt((d * d).sum(1)), 1e-300)[:, None] * (wb * blen)[:, None]
-        # Columns: the rest shapes' pull (x, y), then the held edges' pull (x, y); both
-        # together when s stays 1.
-        cols = 4 if true_area else 2
-        r = np.zeros((nh + len(bi), cols))
-        r[:nh, 0] = c * wx - s * wy
-        r[:nh, 1] = s * wx + c * wy
+        d = d / np.maximum(np.sqrt((d * d).sum(1)), 1e-300)[:, None] * wbl
+        r[:nh, 0] = (c * wx - s * wy).ravel()
+        r[:nh, 1] = (s * wx + c * wy).ravel()
         r[nh:, cols - 2 :] = d
         b = incidence @ r
         b[0, cols - 2 :] += 1e-9 * wb * U[0]
@@ -196,8 +198,9 @@ def keep_border_lengths(
         else:
             U_new = X
         # The shape has settled when no edge length moves (a slow rigid drift may remain).
-        e = np.take(U_new, hi, axis=0) - np.take(U_new, hj, axis=0)
-        new_length = np.sqrt((e * e).sum(1))
+        # np.take: row gathers several times as fast as U[hi] (the same values).
+        dU = np.take(U_new, hi, axis=0) - np.take(U_new, hj, axis=0)
+        new_length = np.sqrt((dU * dU).sum(1))
         step = float(np.abs(new_length - length).max())
         U, length = U_new, new_length
         if step <= tolerance * scale:
