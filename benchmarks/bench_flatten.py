@@ -7,8 +7,9 @@ the best of three runs. ``python benchmarks/run.py --only flatten``
 ``bench_flatten_set``: ABF++ time over igl.lscm time on the same mesh in the same run, for
 sphere caps (a shallow and a deep one), noisy cylinder patches and skirt-like panels with
 a dart, of 7k to 30k faces, each also with its vertices shuffled (the labelling a mesh
-from another tool may have), with both methods' angle errors. Best of two runs each.
-``python benchmarks/run.py --only flatten_set``
+from another tool may have), with both methods' angle errors. Best of three runs each,
+the two methods alternated; ``max_abf_over_lscm`` and ``median_abf_over_lscm`` sum it
+up. ``python benchmarks/run.py --only flatten_set``
 """
 
 import time
@@ -163,8 +164,13 @@ def bench_flatten_set(names=None):
             continue
         V0, F0 = make()
         for label, (V, F) in ((name, (V0, F0)), (f"{name}_shuffled", _shuffled(V0, F0))):
-            t_abf, (UV, info) = _best_of(lambda V=V, F=F: abf(V, F, return_info=True), 2)
-            t_lscm, uv = _best_of(lambda V=V, F=F: _lscm(igl, V, F), 2)
+            # Alternated, so that a change of the machine's load hits both alike.
+            t_abf = t_lscm = np.inf
+            for _ in range(3):
+                t, (UV, info) = _best_of(lambda V=V, F=F: abf(V, F, return_info=True), 1)
+                t_abf = min(t_abf, t)
+                t, uv = _best_of(lambda V=V, F=F: _lscm(igl, V, F), 1)
+                t_lscm = min(t_lscm, t)
             figures = {
                 "faces": len(F),
                 "abf_s": round(t_abf, 4),
@@ -177,6 +183,10 @@ def bench_flatten_set(names=None):
                 "abf_flipped": int(metrics.flipped(F, UV)),
             }
             out.update({f"{label}.{k}": v for k, v in figures.items()})
+    ratios = [v for k, v in out.items() if k.endswith(".abf_over_lscm")]
+    if ratios:
+        out["max_abf_over_lscm"] = max(ratios)
+        out["median_abf_over_lscm"] = float(np.median(ratios))
     return out
 
 
