@@ -20,11 +20,12 @@ from numpy.typing import NDArray
 
 from usdgarment._files import make_shareable
 from usdgarment._resources import resource_dir
+from usdgarment._threads import THREADS, submit
 from usdgarment.body import Body, body_frame, cached_distance_field, grade_points
 from usdgarment.develop import approximate_with_history
 from usdgarment.dress import body_parts
 from usdgarment.errors import InputError
-from usdgarment.flatten import abf
+from usdgarment.flatten import abf, one_blas_thread
 from usdgarment.flatten import true_size as make_true_size
 from usdgarment.folds import fabric as fabric_of
 from usdgarment.metrics import l2_shear, l2_stretch
@@ -55,27 +56,64 @@ def _sewn(garment: GarmentMesh, panel) -> NDArray[np.int64]:
     return local[np.isin(g[:, 0] * n + g[:, 1], E[:, 0] * n + E[:, 1])]
 
 
+def _flatten_panel(garment: GarmentMesh, grains: list[NDArray], p: int, true_size: bool):
+    name = garment.panel_names[p]
+    panel = garment.split_panel(p)
+    try:
+        UV = abf(panel.V, panel.F, direction=grains[p], border_lengths=True, true_area=False)
+        stretch = float(l2_stretch(panel.V, panel.F, UV))
+        shear = float(l2_shear(panel.V, panel.F, UV))
+        if true_size:
+            UV = make_true_size(
+                panel.V, panel.F, UV, sewn=_sewn(garment, panel), direction=grains[p]
+            )
+    except ValueError as error:
+        failed = InputError(f"panel {name!r} cannot be unfolded: {error}")
+        failed.__cause__ = error
+        return failed  # raised by the caller, in panel order
+    return PanelResult(name, UV, stretch, shear)
+
+
+def _balanced_groups(sizes: list[int], parts: int) -> list[list[int]]:
+    """Indices of ``sizes`` in ``parts`` groups of about equal sums (largest first, each
+    to the lightest group; ties to the lower index), each group in increasing order."""
+    groups: list[list[int]] = [[] for _ in range(max(1, parts))]
+    load = [0] * len(groups)
+    for i in sorted(range(len(sizes)), key=lambda i: (-sizes[i], i)):
+        g = min(range(len(groups)), key=lambda g: (load[g], g))
+        groups[g].append(i)
+        load[g] += sizes[i]
+    return [sorted(g) for g in groups if g]
+
+
 def flatten_panels(
     garment: GarmentMesh, grains: list[NDArray], *, true_size: bool
 ) -> list[PanelResult]:
     """Each panel's seam-true ABF++ unfolding (every border edge at its 3D length), whose
     L2 stretch and shear are Table 1's figures; with ``true_size`` the pattern kept is then
     made true size (``usdgarment.flatten.true_size``: seams and darts at their 3D lengths,
-    the area at the 3D area)."""
-    out = []
-    for p, name in enumerate(garment.panel_names):
-        panel = garment.split_panel(p)
-        try:
-            UV = abf(panel.V, panel.F, direction=grains[p], border_lengths=True, true_area=False)
-            stretch = float(l2_stretch(panel.V, panel.F, UV))
-            shear = float(l2_shear(panel.V, panel.F, UV))
-            if true_size:
-                UV = make_true_size(
-                    panel.V, panel.F, UV, sewn=_sewn(garment, panel), direction=grains[p]
-                )
-        except ValueError as error:
-            raise InputError(f"panel {name!r} cannot be unfolded: {error}") from error
-        out.append(PanelResult(name, UV, stretch, shear))
+    the area at the 3D area).
+
+    The panels are independent: they are unfolded on up to ``usdgarment._threads.THREADS``
+    threads (groups of about equal face counts), each the same bit for bit as alone; the
+    first panel that cannot be unfolded, in panel order, raises ``InputError``."""
+    sizes = np.bincount(garment.panel, minlength=len(garment.panel_names)).tolist()
+    groups = _balanced_groups(sizes, THREADS)
+
+    def run(group):
+        return [(p, _flatten_panel(garment, grains, p, true_size)) for p in group]
+
+    # One BLAS thread for the whole stage: the per-call limits inside ``abf`` then
+    # nest inside this one, whichever thread leaves its own first.
+    with one_blas_thread():
+        jobs = [submit(run, g) for g in groups[1:]]
+        done = dict(run(groups[0]) if groups else [])
+        for job in jobs:
+            done.update(job.result())
+    out = [done[p] for p in range(len(garment.panel_names))]
+    for r in out:
+        if isinstance(r, InputError):
+            raise r
     return out
 
 
