@@ -59,10 +59,6 @@ def layout_from_angles(
     return np.column_stack([u.real, u.imag])
 
 
-def _dual_distances(G, seed: int) -> NDArray[np.float64]:
-    return sp.csgraph.shortest_path(G, unweighted=True, indices=seed)
-
-
 def layout_by_propagation(
     F: NDArray[np.int64], n: int, angles: NDArray[np.float64], twin: NDArray[np.int64]
 ) -> NDArray[np.float64]:
@@ -93,12 +89,13 @@ def layout_by_propagation(
     m = len(F)
     half = np.flatnonzero(twin >= 0)
     G = sp.csr_matrix((np.ones(len(half)), (half // 3, twin[half] // 3)), shape=(m, m))
-    # The middle of a long path (ends found by two searches) as the seed: about half the
-    # depth of an arbitrary one, so half the accumulated error and fewer levels.
-    a = int(np.argmax(_dual_distances(G, 0)))
-    da = _dual_distances(G, a)
-    db = _dual_distances(G, int(np.argmax(da)))
-    seed = int(np.argmin(np.maximum(da, db) + 1e-3 * np.abs(da - db)))
+    # The middle of a long path (from face 0 to the face farthest from it) as the seed:
+    # about half the depth of an arbitrary one, so half the accumulated error and fewer
+    # levels.
+    d0, p0 = sp.csgraph.shortest_path(G, unweighted=True, indices=0, return_predecessors=True)
+    seed = int(np.argmax(d0))
+    for _ in range(int(d0[seed]) // 2):
+        seed = int(p0[seed])
     depth, pred = sp.csgraph.shortest_path(
         G, unweighted=True, indices=seed, return_predecessors=True
     )
