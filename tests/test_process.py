@@ -171,11 +171,11 @@ def _same_files(outdir, again):
 
 
 def test_same_input_gives_byte_identical_files(outdir, tmp_path, monkeypatch):
-    """Again with a new distance-field cache (computed and stored), and once more (read
-    from the cache): the same bytes as the module's run."""
+    """Again with a new distance-field cache folder, and once more: the same bytes as the
+    module's run. The bundled mannequin's field is shipped, so the folder stays empty."""
     monkeypatch.setenv("USDGARMENT_CACHE", str(tmp_path / "cache"))
     process(EXAMPLE, tmp_path / "cold", quiet=True)
-    assert len(list((tmp_path / "cache").glob("distance-field-*.npz"))) == 1
+    assert not list((tmp_path / "cache").glob("distance-field-*.npz"))
     process(EXAMPLE, tmp_path / "warm", quiet=True)
     _same_files(outdir, tmp_path / "cold")
     _same_files(outdir, tmp_path / "warm")
