@@ -22,7 +22,7 @@ from usdgarment.develop._mesh import (
     face_normals,
     ring_matrix,
 )
-from usdgarment.develop.local_fit import fit_normals
+from usdgarment.develop.local_fit import eigh3, fit_normals
 
 
 def test_fit_recovers_axis_and_angle_of_exact_cone():
@@ -165,3 +165,36 @@ def test_angle_plane_test_settles_instead_of_drifting():
         approximate(V, F, plane_test="cone")
     with pytest.raises(ValueError, match="plane_test"):
         local_fit(V, F, plane_test="")
+
+
+def test_eigh3_is_an_eigendecomposition_like_lapacks():
+    """Random, rank-deficient, repeated-eigenvalue, diagonal and zero 3x3 matrices, and
+    neighbourhood covariances (tiny entries): ascending eigenvalues as numpy's, A Q = Q Λ
+    and QᵀQ = I at the rounding level."""
+    rng = np.random.default_rng(3)
+    X = rng.normal(size=(400, 3, 3))
+    A = [X + X.transpose(0, 2, 1)]
+    u = rng.normal(size=(200, 3, 1))
+    A.append(u * u.transpose(0, 2, 1))  # rank one: a double zero eigenvalue
+    Q0 = np.linalg.qr(rng.normal(size=(200, 3, 3)))[0]
+    A.append(Q0 @ (np.array([1.0, 1.0, 2.0])[:, None] * Q0.transpose(0, 2, 1)))
+    A.append(np.stack([np.diag(rng.normal(size=3)) for _ in range(50)]))
+    A.append(np.zeros((5, 3, 3)))
+    A.append(np.array([[[0.5, 0.0, -0.5], [0.0, 0.0, 0.0], [-0.5, 0.0, 0.5]]]))  # equal diagonal
+    n = rng.normal(size=(300, 8, 3)) * np.array([1e-3, 1e-3, 1.0])
+    n /= np.linalg.norm(n, axis=2, keepdims=True)
+    mu = n.mean(1)
+    A.append(np.einsum("mki,mkj->mij", n, n) / 8 - mu[:, :, None] * mu[:, None, :])
+    A = np.concatenate(A)
+    lam, Q = eigh3(A)
+    scale = np.maximum(np.abs(A).max(axis=(1, 2)), 1e-300)[:, None]
+    np.testing.assert_array_less(np.abs(lam - np.linalg.eigvalsh(A)) / scale, 1e-12)
+    assert np.all(np.diff(lam, axis=1) >= 0)
+    resid = np.abs(A @ Q - Q * lam[:, None, :]).max(axis=(1, 2))
+    np.testing.assert_array_less(resid / scale[:, 0], 1e-12)
+    np.testing.assert_allclose(
+        Q.transpose(0, 2, 1) @ Q, np.broadcast_to(np.eye(3), A.shape), atol=1e-12
+    )
+    # row by row the same numbers, whatever the batch
+    lam1, Q1 = eigh3(A[7:8])
+    assert lam1.tobytes() == lam[7:8].tobytes() and Q1.tobytes() == Q[7:8].tobytes()

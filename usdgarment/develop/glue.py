@@ -11,10 +11,6 @@ from usdgarment.develop._mesh import check_mesh
 
 log = logging.getLogger(__name__)
 
-# Edge differences of the Sumner-Popović frame: columns v4 - v1, v4 - v2, v4 - v3 of the
-# local unknowns (v1, v2, v3, v4).
-_D = np.array([[-1.0, 0.0, 0.0, 1.0], [0.0, -1.0, 0.0, 1.0], [0.0, 0.0, -1.0, 1.0]])
-
 
 class Glue:
     """Precomputed gluing of one mesh's triangle soups (paper Sec. 4.3, Eq. 3).
@@ -44,12 +40,13 @@ class Glue:
     fixed in translation by holding one vertex during the solve and then shifting the
     piece so that its vertices' mean offset from the moved triangles' corners is zero,
     the energy minimiser closest to the moved triangles. ``K_ff`` is symmetric positive
-    definite; it changes every iteration (V_j does), so it is factored once per
-    iteration with SuperLU (``scipy.sparse.linalg.splu``, symmetric mode, minimum degree
-    on AᵀA + A ordering) and the three right-hand sides are solved with that one
-    factorisation. CHOLMOD (scikit-sparse, not installed) could factor faster, but the
-    solve is about a tenth of an iteration (5 ms of 52 ms at 7,000 faces, 0.26 s of
-    1.1 s at 100,000; ``benchmarks/bench_develop.py``), not worth a compiled dependency.
+    definite; its values change every iteration (V_j does), its pattern does not: a
+    fill-reducing order of the free unknowns (SuperLU's minimum degree on the pattern of
+    ``AᵀA + A``) is computed once per set of fixed vertices, the blocks are cut out of K
+    already in that order, and every iteration factors ``K_ff`` once with SuperLU
+    (``scipy.sparse.linalg.splu``, symmetric mode, no pivoting, natural order) and solves
+    the three right-hand sides with that one factorisation. CHOLMOD (scikit-sparse, not
+    installed) could factor faster; the measurements are in docs/develop/README.md.
 
     Parameters
     ----------
@@ -112,14 +109,18 @@ class Glue:
         v1, v2, v3 = P[:, 0], P[:, 1], P[:, 2]
         c = np.cross(v2 - v1, v3 - v1)
         v4 = v1 + c / np.sqrt(np.linalg.norm(c, axis=1))[:, None]
-        frame = np.stack([v4 - v1, v4 - v2, v4 - v3], axis=2)
-        G = np.linalg.inv(frame).transpose(0, 2, 1) @ _D  # (m,3,4): residual = G x - e_r
-        H = G.transpose(0, 2, 1) @ G  # (m,4,4)
-        g = G.transpose(0, 2, 1)  # (m,4,3): column r is G[r, :]
-        h44 = H[:, 3, 3]
-        h4 = H[:, :3, 3]
-        Hs = H[:, :3, :3] - h4[:, :, None] * h4[:, None, :] / h44[:, None, None]
-        gs = g[:, :3, :] - h4[:, :, None] * g[:, 3:4, :] / h44[:, None, None]
+        f0, f1, f2 = v4 - v1, v4 - v2, v4 - v3  # the columns of the frame V_j
+        # Its inverse transposed, A (m,3,3), from the cofactors; the residuals of the
+        # glued frame are G x - e_r with G = A D = [-A | A 1] on the unknowns (v1..v4).
+        c0, c1, c2 = np.cross(f1, f2), np.cross(f2, f0), np.cross(f0, f1)
+        det = np.einsum("ij,ij->i", f0, c0)
+        A = np.stack([c0, c1, c2], axis=2) / det[:, None, None]
+        a = (c0 + c1 + c2) / det[:, None]
+        # GᵀG = [[AᵀA, h4], [h4ᵀ, h44]]; eliminate ṽ4 (the Schur complement).
+        h4 = -np.einsum("mki,mk->mi", A, a)
+        h44 = np.einsum("ij,ij->i", a, a)
+        Hs = np.einsum("mki,mkj->mij", A, A) - h4[:, :, None] * h4[:, None, :] / h44[:, None, None]
+        gs = -A.transpose(0, 2, 1) - h4[:, :, None] * a[:, None, :] / h44[:, None, None]
         data = np.bincount(self._inverse, weights=Hs.ravel(), minlength=len(self._indices))
         K = sp.csr_matrix((data, self._indices, self._indptr), shape=(self.n, self.n))
         idx = self.F.ravel()
@@ -177,33 +178,57 @@ class Glue:
         )
 
     def _blocks(self, free, fix, data):
-        """``K_ff`` (CSC) and ``K_fp`` (CSR) with K's nonzero values ``data``; the
-        structure of the cut is computed once per set of fixed vertices."""
+        """``K_ff`` (CSC) and ``K_fp`` (CSR) with K's nonzero values ``data``, and the free
+        vertices in the order of their unknowns. The structure of the cut and a fill-reducing
+        order of the free unknowns (minimum degree on K_ff's pattern, which does not change
+        between iterations) are computed once per set of fixed vertices."""
         key = fix.tobytes()
         if key not in self._blocks_of:
-            n = self.n
-            is_free = np.zeros(n, bool)
-            is_free[free] = True
-            new = np.full(n, -1, np.int64)
-            new[free] = np.arange(len(free))
-            new[fix] = np.arange(len(fix))
-            r, c = self._rows, self._indices
-            ff = np.flatnonzero(is_free[r] & is_free[c])
-            fp = np.flatnonzero(is_free[r] & ~is_free[c])
-            self._blocks_of = {
-                key: (
-                    ff,
-                    _cut(ff, r, c, new, new, (len(free), len(free))),
-                    fp,
-                    _cut(fp, r, c, new, new, (len(free), len(fix))),
-                )
-            }
-        ff, (pf, jf), fp, (pp, jp) = self._blocks_of[key]
+            self._blocks_of = {key: self._cut_blocks(free, fix)}
+        order, ff, (pf, jf), fp, (pp, jp) = self._blocks_of[key]
         nf = len(free)
         # K is symmetric: the CSR rows of K_ff are its CSC columns
         Kff = sp.csc_matrix((data[ff], jf, pf), shape=(nf, nf))
         Kfp = sp.csr_matrix((data[fp], jp, pp), shape=(nf, len(fix)))
-        return Kff, Kfp
+        return Kff, Kfp, order
+
+    def _cut_blocks(self, free, fix):
+        n = self.n
+        r, c = self._rows, self._indices
+        is_free = np.zeros(n, bool)
+        is_free[free] = True
+        ff = np.flatnonzero(is_free[r] & is_free[c])
+        fp = np.flatnonzero(is_free[r] & ~is_free[c])
+        new = np.full(n, -1, np.int64)
+        new[free] = np.arange(len(free))
+        # The ordering from the pattern alone (an M-matrix with it), so that it, and the
+        # numbers of every solve, depend on the mesh and the fixed set only.
+        rows, cols = new[r[ff]], new[c[ff]]
+        pattern = sp.csc_matrix(
+            (
+                np.where(rows == cols, np.bincount(rows, minlength=len(free))[rows], -1.0),
+                (rows, cols),
+            ),
+            shape=(len(free), len(free)),
+        )
+        perm_c = spla.splu(
+            pattern,
+            permc_spec="MMD_AT_PLUS_A",
+            diag_pivot_thresh=0.0,
+            options={"SymmetricMode": True},
+        ).perm_c
+        order = free[np.argsort(perm_c)]
+        new[order] = np.arange(len(free))
+        new[fix] = np.arange(len(fix))
+        ff = ff[np.lexsort((new[c[ff]], new[r[ff]]))]
+        fp = fp[np.lexsort((new[c[fp]], new[r[fp]]))]
+        return (
+            order,
+            ff,
+            _cut(ff, r, c, new, new, (len(free), len(free))),
+            fp,
+            _cut(fp, r, c, new, new, (len(free), len(fix))),
+        )
 
     def _solve(self, K, b, corner_mean, X0, w=None, T=None) -> NDArray[np.float64]:
         """Solve ``K x = b`` (plus the soft term) with pins and anchors; see solve."""
@@ -226,15 +251,15 @@ class Glue:
         X = X0.copy()
         X[anchor] = corner_mean[anchor]
         if len(free):
-            Kff, Kfp = self._blocks(free, fix, data)
-            rhs = b[free] - Kfp @ X[fix]
+            Kff, Kfp, order = self._blocks(free, fix, data)
+            rhs = b[order] - Kfp @ X[fix]
             lu = spla.splu(
                 Kff,
-                permc_spec="MMD_AT_PLUS_A",
+                permc_spec="NATURAL",
                 diag_pivot_thresh=0.0,
                 options={"SymmetricMode": True},
             )
-            X[free] = lu.solve(rhs)
+            X[order] = lu.solve(rhs)
         if len(anchor):
             sel = self.used & np.isin(self._label, anchor_comp)
             shift = np.zeros((self._label.max() + 1, 3))

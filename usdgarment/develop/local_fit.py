@@ -22,6 +22,9 @@ COS_BOUND = 0.5
 PLANE_TESTS = ("energy", "angle")
 _BISECTIONS = 12
 _NEWTON = 6
+#: Cyclic Jacobi sweeps of the batched 3x3 eigensolver (quadratic convergence: four reach
+#: the rounding level on the garments' neighbourhood matrices; one more for margin).
+_JACOBI_SWEEPS = 5
 
 
 class LocalFit(NamedTuple):
@@ -73,7 +76,7 @@ def local_fit(
     is ``clamp(μ·N, ±0.5)``.
 
     1. Unconstrained, c = μ·N and the energy is ``k/4 NᵀCN``: N is the eigenvector of the
-       smallest eigenvalue of C (batched ``eigh`` on (m,3,3)). When the two smallest
+       smallest eigenvalue of C (batched, :func:`eigh3`). When the two smallest
        eigenvalues tie, the unit vector of that eigenplane orthogonal to μ is tried too.
        If one of them has ``|μ·N| ≤ 0.5`` it is the constrained optimum.
     2. Otherwise no minimiser of ``NᵀCN`` lies in the band ``|μ·N| ≤ 0.5`` and the optimum
@@ -177,7 +180,7 @@ def _fit_rows(normals, R, M, mu, C, k, plane_test):
     m = len(M)
 
     # 1. Unconstrained cone: smallest eigenvector of the covariance.
-    lam, Q = np.linalg.eigh(C)
+    lam, Q = eigh3(C)
     cands = [Q[:, :, 0]]
     # Tied smallest eigenvalues: the eigenplane's unit vector orthogonal to μ.
     q0, q1 = Q[:, :, 0], Q[:, :, 1]
@@ -189,6 +192,8 @@ def _fit_rows(normals, R, M, mu, C, k, plane_test):
     tied = (lam[:, 1] - lam[:, 0]) <= 1e-9 * np.maximum(lam[:, 2], 1e-12)
     cands.append(np.where(tied[:, None], w, q0))
     # 2. Cone on the constraint's bound (M's eigenbasis is shared with the plane's fit).
+    # LAPACK here: a plane fit sits on the trust-region problem's hard case, where the
+    # rounding of the eigenvectors moves the minimiser by about its cube root.
     eig_M = np.linalg.eigh(M)
     cands.append(_sphere_quadratic_min(M, COS_BOUND * mu, eig_M))
 
@@ -249,6 +254,56 @@ def _sphere_quadratic_min(
     """
     with np.errstate(divide="ignore", invalid="ignore", under="ignore"):
         return _sphere_quadratic_min_impl(M, b, np.linalg.eigh(M) if eig is None else eig)
+
+
+def eigh3(A: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Eigenvalues (m,3), ascending, and unit eigenvectors (m,3,3) (columns) of m
+    symmetric 3x3 matrices (m,3,3): ``np.linalg.eigh`` for this case, batched.
+
+    Cyclic Jacobi rotations (Golub and Van Loan, Sec. 8.5) on the six distinct entries as
+    (m,) arrays, a fixed number of sweeps: a few times faster than LAPACK called once per
+    matrix, and as accurate (residual and orthogonality at the rounding level). Row by row
+    the same numbers, whatever the batch. Only the upper triangle of A is read.
+
+    Examples
+    --------
+    >>> lam, Q = eigh3(np.diag([3.0, 1.0, 2.0])[None])
+    >>> lam.round(12).tolist(), np.abs(Q[0, :, 0]).round(12).tolist()
+    ([[1.0, 2.0, 3.0]], [0.0, 1.0, 0.0])
+    """
+    m = len(A)
+    d = [A[:, 0, 0].copy(), A[:, 1, 1].copy(), A[:, 2, 2].copy()]
+    off = {(0, 1): A[:, 0, 1].copy(), (0, 2): A[:, 0, 2].copy(), (1, 2): A[:, 1, 2].copy()}
+    v = [[np.zeros(m) for _ in range(3)] for _ in range(3)]
+    for i in range(3):
+        v[i][i] = np.ones(m)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        for _ in range(_JACOBI_SWEEPS):
+            for p, q, r in ((0, 1, 2), (0, 2, 1), (1, 2, 0)):
+                apq = off[(p, q)]
+                # The rotation zeroing apq: t = tan of its angle, the smaller root.
+                theta = (d[q] - d[p]) / (2.0 * apq)
+                t = np.where(theta < 0.0, -1.0, 1.0) / (
+                    np.abs(theta) + np.sqrt(theta * theta + 1.0)
+                )
+                t = np.where(apq == 0.0, 0.0, np.where(np.isnan(t), 1.0, t))
+                c = 1.0 / np.sqrt(t * t + 1.0)
+                s = t * c
+                d[p] = d[p] - t * apq
+                d[q] = d[q] + t * apq
+                off[(p, q)] = np.zeros(m)
+                rp, rq = (min(r, p), max(r, p)), (min(r, q), max(r, q))
+                arp, arq = off[rp], off[rq]
+                off[rp] = c * arp - s * arq
+                off[rq] = s * arp + c * arq
+                for row in v:
+                    vp, vq = row[p], row[q]
+                    row[p] = c * vp - s * vq
+                    row[q] = s * vp + c * vq
+    lam = np.stack(d, axis=1)
+    Q = np.stack([np.stack(row, axis=1) for row in v], axis=1)
+    order = np.argsort(lam, axis=1, kind="stable")
+    return np.take_along_axis(lam, order, axis=1), np.take_along_axis(Q, order[:, None, :], axis=2)
 
 
 def _sum3(x):
