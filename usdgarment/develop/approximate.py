@@ -43,28 +43,21 @@ _BODY_PASSES = 3
 Callback = Callable[[int, NDArray[np.float64], dict[str, Any]], None]
 
 
-def approximate(
-    V: ArrayLike,
-    F: ArrayLike,
-    panels: ArrayLike | None = None,
-    *,
-    iterations: int = 1,
-    pinned: ArrayLike | None = None,
-    rings: int | None = None,
-    cut_edges: ArrayLike | None = None,
-    callback: Callback | None = None,
-    plane_test: str = "energy",
-    body: Any = None,
-    clearance: float = 0.0,
-) -> NDArray[np.float64]:
-    """Make every panel of a welded garment mesh (more) developable; same topology.
+class Approximation:
+    """Piecewise developable approximation of one welded garment mesh, precomputed
+    (paper Sec. 4, 4.1-4.3): build once, :meth:`solve` for any number of iterations.
 
     Paper Sec. 4: each iteration fits a developable surface of constant slope to every
     triangle's neighbourhood inside its panel (Sec. 4.1, Eq. 1), moves each triangle onto
     it (Sec. 4.2, Eq. 2) and glues all triangles of all panels back together in one
     sparse least-squares solve (Sec. 4.3, Eq. 3), so seams stay welded by construction.
     More iterations make the panels more developable and move the surface further from
-    the input; the user picks the trade-off (see :func:`approximate_with_history`).
+    the input; the user picks the trade-off (the history of :meth:`solve`).
+
+    What does not change between iterations is computed here, once: the checked mesh,
+    the neighbourhoods (a sparse 0/1 matrix), the glue's pattern, pins and fill-reducing
+    order, the interior vertices and the body's weights (after the precompute/solve split
+    of gpytoolbox's ``fixed_dof_solve_precompute``).
 
     Parameters
     ----------
@@ -72,7 +65,6 @@ def approximate(
     F : (m,3) array_like of int, triangles (welded across seams and darts).
     panels : (m,) array_like of int, optional, panel id per face; None means one panel.
         Neighbourhoods never cross from one panel to another.
-    iterations : int, number of iterations (>= 0; 0 returns a copy of V).
     pinned : (p,) array_like of int, optional, vertices kept in place bit for bit.
     rings : int or None, vertex rings of triangles in a neighbourhood (>= 1), see
         local_fit; None (default) picks a count per panel from its size (2 to 6, see
@@ -80,17 +72,9 @@ def approximate(
         bundled garments).
     cut_edges : (k,2) array_like of int, optional, edges inside a panel that
         neighbourhoods do not cross (darts: ``GarmentMesh.cut_edges()``).
-    callback : callable, optional, ``callback(iteration, V, stats)`` after the input
-        (iteration 0) and after every iteration, V (n,3) a copy of the current points;
-        stats as in approximate_with_history. The callback may add entries to stats
-        (e.g. ``l2_stretch`` after flattening the panels); they stay in the history.
     plane_test : ``"energy"`` (default, the paper's Eq. 1) or ``"angle"``: how the fit
-        compares the plane with the best cone (see local_fit). ``"angle"`` stops the
-        drift of plane fits (much smaller deviation) but improves the bundled garments
-        more slowly: with 5 rings on an earlier sketch the skirt's L2 stretch went
-        1.00288/1.00408 -> 1.00061/1.00049 in 12 iterations (deviation max 3.6 cm)
-        against 1.00023/1.00021 in 10 with ``"energy"`` (6.5 cm), and the shirt missed
-        the targets (back 1.0196 -> 1.0077 in 12).
+        compares the plane with the best cone (see local_fit; the measurements of both
+        on the bundled garments are in docs/develop/README.md).
     body : object with ``sample(P) -> (k,)`` signed distances (cm, negative inside) and
         ``gradient(P) -> (k,3)``, optional (the pipeline's ``DistanceField``). A deviation
         from the paper, which has no body in Sec. 4 (without one the approximation gains
@@ -102,31 +86,194 @@ def approximate(
         out".
     clearance : float, cm, the smallest distance to the body kept with ``body``.
 
-    Returns
-    -------
-    (n,3) float64 vertex positions in cm.
-
     Raises
     ------
     ValueError
         On a bad shape, NaN, an index out of range, a repeated vertex in a triangle or a
         degenerate (zero-area) triangle, naming the argument.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> u, v = np.meshgrid(np.linspace(0, 1, 9), np.linspace(0, 1, 9), indexing="ij")
+    >>> V = np.column_stack([10 * u.ravel(), 10 * v.ravel(), np.sin(3 * u.ravel()) * v.ravel()])
+    >>> i = np.arange(81).reshape(9, 9)
+    >>> a, b, c, d = i[:-1, :-1].ravel(), i[1:, :-1].ravel(), i[1:, 1:].ravel(), i[:-1, 1:].ravel()
+    >>> F = np.concatenate([np.column_stack([a, b, c]), np.column_stack([a, c, d])])
+    >>> job = Approximation(V, F, pinned=[0])
+    >>> V3, history = job.solve(3)
+    >>> rms = [h["angle_defect_rms"] for h in history]
+    >>> V3.shape, len(history), bool(rms[3] < rms[0])
+    ((81, 3), 4, True)
     """
-    V2, _ = _run(
-        V,
-        F,
-        panels,
-        iterations,
-        pinned,
-        rings,
-        cut_edges,
-        callback,
-        plane_test,
-        body,
-        clearance,
-        stats=False,
-    )
-    return V2
+
+    def __init__(
+        self,
+        V: ArrayLike,
+        F: ArrayLike,
+        panels: ArrayLike | None = None,
+        *,
+        pinned: ArrayLike | None = None,
+        rings: int | None = None,
+        cut_edges: ArrayLike | None = None,
+        plane_test: str = "energy",
+        body: Any = None,
+        clearance: float = 0.0,
+    ) -> None:
+        V0, F = check_mesh(V, F)
+        n = len(V0)
+        self.V0, self.F = V0, F
+        self.panels = check_panels(panels, len(F))
+        self.pinned = _check_pinned(pinned, n)
+        cut = check_edges(cut_edges, n, "cut_edges")
+        if rings is None:
+            rings = panel_rings(self.panels, RINGS_PER_WIDTH, RINGS_MIN, RINGS_MAX)
+        else:
+            rings = _check_rings(rings)
+        self.plane_test = _check_plane_test(plane_test)
+        self.clearance = _check_body(body, clearance)
+        self.body = body
+        self._R = ring_matrix(F, self.panels, cut, n, rings)
+        self._glue = Glue(F, n, self.pinned)
+        self._pin = np.zeros(n, bool)
+        self._pin[self.pinned] = True
+        self._cut = cut
+        self._interior: NDArray[np.bool_] | None = None
+        if body is not None:
+            tri = V0[F]
+            area = 0.5 * np.linalg.norm(
+                np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1
+            )
+            unit = np.bincount(F.ravel(), weights=np.repeat(area / 3.0, 3), minlength=n)
+            self._unit = unit / unit[self._glue.used].mean()
+            self._movable = self._glue.used & ~self._pin
+
+    @property
+    def interior(self) -> NDArray[np.bool_]:
+        """(n,) mask of the vertices interior to a panel (not on a border, seam or dart)."""
+        if self._interior is None:
+            self._interior = interior_vertices(self.F, self.panels, self._cut, len(self.V0))
+        return self._interior
+
+    def solve(
+        self, iterations: int = 1, *, callback: Callback | None = None
+    ) -> tuple[NDArray[np.float64], list[dict[str, Any]]]:
+        """Run ``iterations`` iterations from the input mesh; the points and the history.
+
+        Parameters
+        ----------
+        iterations : int, number of iterations (>= 0; 0 returns a copy of V).
+        callback : callable, optional, ``callback(iteration, V, stats)`` after the input
+            (iteration 0) and after every iteration, V (n,3) a copy of the current points;
+            stats as in the history. The callback may add entries to stats (e.g.
+            ``l2_stretch`` after flattening the panels); they stay in the history.
+
+        Returns
+        -------
+        V2 : (n,3) float64, vertex positions in cm.
+        history : list of ``iterations + 1`` dicts (entry 0 is the input) with
+            ``iteration``; ``angle_defect_rms`` (radians, RMS of 2π minus the angle sum over
+            the vertices interior to a panel: not on a border, seam or dart);
+            ``angle_defect_max`` (radians); ``angle_defect_rms_panel`` (dict panel id ->
+            RMS, NaN for a panel without interior vertices); ``deviation_max`` and
+            ``deviation_rms`` (cm, distance of each vertex from the input);
+            ``interior_vertices``; and, for iterations >= 1, ``plane_fraction`` (share of
+            triangles fitted by a plane), ``seconds`` (time of the iteration) and, with a
+            body, ``body_distance_min`` (cm).
+        """
+        return self._solve(iterations, callback, stats=True)
+
+    def _solve(self, iterations, callback, *, stats):
+        if isinstance(iterations, bool) or not isinstance(iterations, int | np.integer):
+            raise ValueError(f"iterations must be an integer >= 0, got {iterations!r}")
+        if iterations < 0:
+            raise ValueError(f"iterations must be >= 0, got {iterations}")
+        if callback is not None and not callable(callback):
+            raise ValueError("callback must be callable")
+        want_stats = stats or callback is not None
+        V0, F, panels, glue, body = self.V0, self.F, self.panels, self._glue, self.body
+        interior = self.interior if want_stats else None
+        if body is not None:
+            n = len(V0)
+            active = np.zeros(n, bool)
+            weight = np.zeros(n)
+            target = V0.copy()
+
+        history = []
+        if want_stats:
+            s = _stats(V0, V0, F, panels, interior)
+            s["iteration"] = 0
+            history.append(s)
+            if callback is not None:
+                callback(0, V0.copy(), s)
+        X = V0.copy()
+        for it in range(1, int(iterations) + 1):
+            t0 = time.perf_counter()
+            fit = fit_normals(face_normals(X, F), self._R, self.plane_test)
+            moved = _transform(X, F, fit.axis, fit.cos_theta, fit.plane, self._pin)
+            if body is None:
+                X = glue.solve(moved.P, V0)
+            else:
+                K, b = glue.matrix(moved.P)
+                corners = glue.corner_mean(moved.P)
+                X = glue.solve_normal_equations(K, b, corners, V0, weight, target)
+                for _ in range(_BODY_PASSES):
+                    if not _keep_out(
+                        body, self.clearance, X, active, weight, target, self._movable, self._unit
+                    ):
+                        break
+                    X = glue.solve_normal_equations(K, b, corners, V0, weight, target)
+            if not np.all(np.isfinite(X)):
+                raise FloatingPointError(f"gluing produced non-finite positions in iteration {it}")
+            seconds = time.perf_counter() - t0
+            log.info("developable approximation iteration %d: %.3f s", it, seconds)
+            if want_stats:
+                s = _stats(X, V0, F, panels, interior)
+                s.update(iteration=it, plane_fraction=float(fit.plane.mean()), seconds=seconds)
+                if body is not None:
+                    s["body_distance_min"] = float(np.min(body.sample(X[glue.used])))
+                history.append(s)
+                if callback is not None:
+                    callback(it, X.copy(), s)
+        X[self.pinned] = V0[self.pinned]
+        return X, (history if stats else [])
+
+
+def approximate(
+    V: ArrayLike,
+    F: ArrayLike,
+    panels: ArrayLike | None = None,
+    *,
+    iterations: int = 1,
+    callback: Callback | None = None,
+    **options: Any,
+) -> NDArray[np.float64]:
+    """Make every panel of a welded garment mesh (more) developable; same topology.
+
+    One call of :class:`Approximation` (paper Sec. 4.1-4.3; the method, the options and
+    the errors are documented there): ``Approximation(V, F, panels, **options)
+    .solve(iterations, callback=callback)`` without the statistics.
+
+    Parameters
+    ----------
+    V : (n,3) vertex positions in cm; F : (m,3) triangles; panels : (m,) panel ids.
+    iterations : int >= 0; callback : as in :meth:`Approximation.solve`.
+    options : ``pinned``, ``rings``, ``cut_edges``, ``plane_test``, ``body``,
+        ``clearance`` of :class:`Approximation`.
+
+    Returns
+    -------
+    (n,3) float64 vertex positions in cm.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> V = np.array([[0.0, 0, 0], [1, 0, 0], [1, 1, 0.2], [0, 1, 0], [0.5, 0.5, 0.4]])
+    >>> F = np.array([[0, 1, 4], [1, 2, 4], [2, 3, 4], [3, 0, 4]])
+    >>> approximate(V, F, iterations=2, pinned=[0, 1, 2, 3]).shape
+    (5, 3)
+    """
+    return Approximation(V, F, panels, **options)._solve(iterations, callback, stats=False)[0]
 
 
 def approximate_with_history(
@@ -135,43 +282,23 @@ def approximate_with_history(
     panels: ArrayLike | None = None,
     *,
     iterations: int = 1,
-    pinned: ArrayLike | None = None,
-    rings: int | None = None,
-    cut_edges: ArrayLike | None = None,
     callback: Callback | None = None,
-    plane_test: str = "energy",
-    body: Any = None,
-    clearance: float = 0.0,
+    **options: Any,
 ) -> tuple[NDArray[np.float64], list[dict[str, Any]]]:
-    """:func:`approximate`, also returning statistics of the input and every iteration.
+    """:func:`approximate`, also returning the statistics of the input and every iteration
+    (``Approximation(V, F, panels, **options).solve(iterations, callback=callback)``; the
+    history is described in :meth:`Approximation.solve`).
 
-    Returns
-    -------
-    V2 : (n,3) float64, vertex positions in cm.
-    history : list of ``iterations + 1`` dicts (entry 0 is the input) with
-        ``iteration``; ``angle_defect_rms`` (radians, RMS of 2π minus the angle sum over
-        the vertices interior to a panel: not on a border, seam or dart);
-        ``angle_defect_max`` (radians); ``angle_defect_rms_panel`` (dict panel id -> RMS,
-        NaN for a panel without interior vertices); ``deviation_max`` and
-        ``deviation_rms`` (cm, distance of each vertex from the input);
-        ``interior_vertices``; and, for iterations >= 1, ``plane_fraction`` (share of
-        triangles fitted by a plane), ``seconds`` (time of the iteration) and, with a
-        body, ``body_distance_min`` (cm).
+    Examples
+    --------
+    >>> import numpy as np
+    >>> V = np.array([[0.0, 0, 0], [1, 0, 0], [1, 1, 0.2], [0, 1, 0], [0.5, 0.5, 0.4]])
+    >>> F = np.array([[0, 1, 4], [1, 2, 4], [2, 3, 4], [3, 0, 4]])
+    >>> V2, history = approximate_with_history(V, F, iterations=2, pinned=[0, 1, 2, 3])
+    >>> [h["iteration"] for h in history]
+    [0, 1, 2]
     """
-    return _run(
-        V,
-        F,
-        panels,
-        iterations,
-        pinned,
-        rings,
-        cut_edges,
-        callback,
-        plane_test,
-        body,
-        clearance,
-        stats=True,
-    )
+    return Approximation(V, F, panels, **options).solve(iterations, callback=callback)
 
 
 def _check_pinned(pinned: ArrayLike | None, n: int) -> NDArray[np.int64]:
@@ -238,90 +365,3 @@ def _keep_out(body, clearance, X, active, weight, target, movable, unit):
     active[bad] = True
     weight[bad] = unit[bad]
     return new
-
-
-def _run(
-    V,
-    F,
-    panels,
-    iterations,
-    pinned,
-    rings,
-    cut_edges,
-    callback,
-    plane_test,
-    body,
-    clearance,
-    stats,
-):
-    V0, F = check_mesh(V, F)
-    n = len(V0)
-    panels = check_panels(panels, len(F))
-    pin_idx = _check_pinned(pinned, n)
-    cut = check_edges(cut_edges, n, "cut_edges")
-    if rings is None:
-        rings = panel_rings(panels, RINGS_PER_WIDTH, RINGS_MIN, RINGS_MAX)
-    else:
-        rings = _check_rings(rings)
-    plane_test = _check_plane_test(plane_test)
-    clearance = _check_body(body, clearance)
-    if isinstance(iterations, bool) or not isinstance(iterations, int | np.integer):
-        raise ValueError(f"iterations must be an integer >= 0, got {iterations!r}")
-    if iterations < 0:
-        raise ValueError(f"iterations must be >= 0, got {iterations}")
-    if callback is not None and not callable(callback):
-        raise ValueError("callback must be callable")
-    want_stats = stats or callback is not None
-
-    # What does not change between iterations: neighbourhoods, glue pattern, pins.
-    R = ring_matrix(F, panels, cut, n, rings)
-    glue = Glue(F, n, pin_idx)
-    pin = np.zeros(n, bool)
-    pin[pin_idx] = True
-    interior = interior_vertices(F, panels, cut, n) if want_stats else None
-    if body is not None:
-        tri = V0[F]
-        area = 0.5 * np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1)
-        unit = np.bincount(F.ravel(), weights=np.repeat(area / 3.0, 3), minlength=n)
-        unit /= unit[glue.used].mean()
-        movable = glue.used & ~pin
-        active = np.zeros(n, bool)
-        weight = np.zeros(n)
-        target = V0.copy()
-
-    history = []
-    if want_stats:
-        s = _stats(V0, V0, F, panels, interior)
-        s["iteration"] = 0
-        history.append(s)
-        if callback is not None:
-            callback(0, V0.copy(), s)
-    X = V0.copy()
-    for it in range(1, int(iterations) + 1):
-        t0 = time.perf_counter()
-        fit = fit_normals(face_normals(X, F), R, plane_test)
-        moved = _transform(X, F, fit.axis, fit.cos_theta, fit.plane, pin)
-        if body is None:
-            X = glue.solve(moved.P, V0)
-        else:
-            K, b = glue.matrix(moved.P)
-            corners = glue.corner_mean(moved.P)
-            X = glue._solve(K, b, corners, V0, weight, target)
-            for _ in range(_BODY_PASSES):
-                if not _keep_out(body, clearance, X, active, weight, target, movable, unit):
-                    break
-                X = glue._solve(K, b, corners, V0, weight, target)
-        if not np.all(np.isfinite(X)):
-            raise FloatingPointError(f"gluing produced non-finite positions in iteration {it}")
-        seconds = time.perf_counter() - t0
-        log.info("developable approximation iteration %d: %.3f s", it, seconds)
-        if want_stats:
-            s = _stats(X, V0, F, panels, interior)
-            s.update(iteration=it, plane_fraction=float(fit.plane.mean()), seconds=seconds)
-            if body is not None:
-                s["body_distance_min"] = float(np.min(body.sample(X[glue.used])))
-            history.append(s)
-            if callback is not None:
-                callback(it, X.copy(), s)
-    X[pin_idx] = V0[pin_idx]
-    return X, (history if stats else [])

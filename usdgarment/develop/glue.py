@@ -163,7 +163,7 @@ class Glue:
             if T is None or T.shape != (self.n, 3) or not np.all(np.isfinite(T)):
                 raise ValueError(f"soft_target must be a finite ({self.n},3) array")
         K, b = self.matrix(P)
-        return self._solve(K, b, self.corner_mean(P), X0, w, T)
+        return self.solve_normal_equations(K, b, self.corner_mean(P), X0, w, T)
 
     def corner_mean(self, P: NDArray[np.float64]) -> NDArray[np.float64]:
         """(n,3) mean of the moved triangles' corners at each vertex (cm)."""
@@ -230,8 +230,20 @@ class Glue:
             _cut(fp, r, c, new, new, (len(free), len(fix))),
         )
 
-    def _solve(self, K, b, corner_mean, X0, w=None, T=None) -> NDArray[np.float64]:
-        """Solve ``K x = b`` (plus the soft term) with pins and anchors; see solve."""
+    def solve_normal_equations(
+        self,
+        K: sp.csr_matrix,
+        b: NDArray[np.float64],
+        corner_mean: NDArray[np.float64],
+        X0: NDArray[np.float64],
+        w: NDArray[np.float64] | None = None,
+        T: NDArray[np.float64] | None = None,
+    ) -> NDArray[np.float64]:
+        """:meth:`solve` from the parts it computes: ``(K, b)`` of :meth:`matrix` and
+        :meth:`corner_mean` of the same moved triangles, ``X0`` the fixed positions (n,3),
+        ``w`` (n,) and ``T`` (n,3) the optional soft term (unchecked). For callers that
+        solve one matrix several times with different soft terms (``approximate(body=...)``).
+        """
         anchor, anchor_comp = self._anchor, self._anchor_comp
         free, fix = self._free, self._fixed_idx
         if K.nnz != len(self._indices):
