@@ -11,6 +11,10 @@ MODULES = [
     "usdgarment.sketch.strokes",
     "usdgarment.metrics",
     "usdgarment.geometry.polyline",
+    "usdgarment.geometry.mesh",
+    "usdgarment.body.field_cache",
+    "usdgarment.develop.approximate",
+    "usdgarment.develop.local_fit",
 ]
 
 

@@ -1,7 +1,6 @@
 """The mannequin's distance field computed once and kept on disk (content-addressed).
 
-Every garment made on one mannequin needs the same field (``df_build_s`` in
-``benchmarks/bench_body.py`` for the MakeHuman body at 1 cm). Two stores are looked up, in
+Every garment made on one mannequin needs the same field. Two stores are looked up, in
 this order, before the field is built:
 
 1. *Shipped fields* (``rigs/fields/``, made by ``rigs/build_fields.py``) for the bundled
@@ -9,18 +8,17 @@ this order, before the field is built:
    the default parameters of :meth:`DistanceField.from_mesh` (margin, band, seal), so a
    body that differs by one bit, or another voxel, builds its own field. An entry holds the
    grid quantised to ``1/QUANTUM`` cm (every nonzero sample keeps its sign) as int16
-   differences along the last axis, compressed: about 1.5 MB for the mannequin at 1 cm,
-   read in a few tens of milliseconds. The samples are within ``1/QUANTUM`` cm of the
-   field built here (within ``1/(2 QUANTUM)`` away from zero) and, being integers times a
-   power of two, the same numbers on every CPU, so every output made on the mannequin is
-   too.
+   differences along the last axis, compressed. The samples are within ``1/QUANTUM`` cm of
+   the field built here (within ``1/(2 QUANTUM)`` away from zero) and, being integers
+   times a power of two, the same numbers on every CPU, so every output made on the
+   mannequin is too.
 2. *The cache folder* (``$USDGARMENT_CACHE``; see :func:`usdgarment.pipeline.cache_dir`).
    The key is a SHA-256 of the body's points and triangles, the voxel size and the source
-   of ``distance_field.py`` (a change to the algorithm makes new entries); an entry holds
-   the grid exactly (float64), so a cached run writes byte-identical outputs. Entries are
-   written to a temporary file and renamed, so parallel farm jobs sharing a cache folder
-   never read half an entry; a cache that cannot be read or written only costs the time
-   (a warning in the log).
+   of the modules that build the field (a change to the algorithm makes new entries); an
+   entry holds the grid exactly (float64), so a cached run writes byte-identical outputs.
+   Entries are written to a temporary file and renamed, so parallel farm jobs sharing a
+   cache folder never read half an entry; a cache that cannot be read or written only
+   costs the time (a warning in the log).
 """
 
 from __future__ import annotations
@@ -35,8 +33,9 @@ from numpy.typing import ArrayLike, NDArray
 
 from usdgarment._files import replacing
 from usdgarment._resources import resource_dir
-from usdgarment.body import distance_field as _field_module
+from usdgarment.body import distance_field, field_build, triangle_search
 from usdgarment.body.distance_field import DistanceField
+from usdgarment.geometry import triangles
 
 __all__ = [
     "QUANTUM",
@@ -99,7 +98,8 @@ def cached_distance_field(
     if cache_dir is None:
         return DistanceField.from_mesh(V, F, voxel=voxel)
     key = hashlib.sha256()
-    key.update(Path(_field_module.__file__).read_bytes())
+    for module in (distance_field, field_build, triangle_search, triangles):
+        key.update(Path(module.__file__).read_bytes())
     key.update(repr((V.shape, F.shape, float(voxel))).encode())
     key.update(V.tobytes())
     key.update(F.tobytes())
