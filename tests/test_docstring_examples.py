@@ -15,6 +15,7 @@ MODULES = [
     "usdgarment.body.field_cache",
     "usdgarment.develop.approximate",
     "usdgarment.develop.local_fit",
+    "usdgarment.geometry.locate",
 ]
 
 
