@@ -7,7 +7,10 @@ which (1 or 0).
 
 Figures: ``rig_load_s``; the distance field at 1 cm: ``df_build_s`` (best of two) and
 ``df_build_cpu_s`` (its CPU time over all threads, steadier on a shared machine),
-``df_nx/ny/nz``, ``df_samples``; its error against libigl's exact signed distance
+``df_nx/ny/nz``, ``df_samples``; the field shipped for the mannequin (``rigs/fields``):
+``df_shipped`` (1 when there is one), ``df_shipped_load_s`` (best of three),
+``df_shipped_max_diff_cm`` (from the field built here) and its errors ``shipped_err_*``
+as below; the built field's error against libigl's exact signed distance
 (AABB tree, winding-number sign) at 5,000 uniform points in the grid box
 (``err_box_p50/p95/max_cm``) and 5,000 points within a few cm of the surface (surface
 samples moved along N(0, 3 cm); ``err_near_*``), the number of sign mismatches where the
@@ -28,6 +31,7 @@ import time
 import numpy as np
 
 from usdgarment.body import DistanceField, linear_blend_skin, transfer_weights
+from usdgarment.body.field_cache import load_shipped_field
 
 VOXEL = 1.0
 
@@ -121,12 +125,25 @@ def bench_body():
     on = (1 - r.sum(1))[:, None] * V[F[tri, 0]] + r[:, :1] * V[F[tri, 1]] + r[:, 1:] * V[F[tri, 2]]
     near = on + rng.normal(0.0, 3.0, (5000, 3))
     kind = igl.SignedDistanceType.SIGNED_DISTANCE_TYPE_WINDING_NUMBER
-    for name, P in (("err_box", box), ("err_near", near)):
-        exact = igl.signed_distance(P, V, F.astype(np.int64), sign_type=kind)[0]
-        d = df.sample(P)
-        out.update(_percentiles(name, np.abs(d - exact)))
-        clear = np.abs(exact) > 0.5 * VOXEL
-        out[f"{name}_sign_errors"] = int((np.sign(d[clear]) != np.sign(exact[clear])).sum())
+    shipped, times = None, []
+    for _ in range(3):
+        t0 = time.perf_counter()
+        shipped = load_shipped_field(V, F, VOXEL)
+        times.append(time.perf_counter() - t0)
+    out["df_shipped"] = int(shipped is not None)
+    fields = {"": df}
+    if shipped is not None:
+        out["df_shipped_load_s"] = min(times)
+        out["df_shipped_max_diff_cm"] = float(np.abs(shipped.grid - df.grid).max())
+        fields["shipped_"] = shipped
+    for prefix, field in fields.items():
+        for name, P in (("err_box", box), ("err_near", near)):
+            exact = igl.signed_distance(P, V, F.astype(np.int64), sign_type=kind)[0]
+            d = field.sample(P)
+            out.update(_percentiles(prefix + name, np.abs(d - exact)))
+            clear = np.abs(exact) > 0.5 * VOXEL
+            wrong = int((np.sign(d[clear]) != np.sign(exact[clear])).sum())
+            out[f"{prefix}{name}_sign_errors"] = wrong
 
     many = rng.uniform(lo, hi, (1_000_000, 3))
     t0 = time.perf_counter()

@@ -6,7 +6,7 @@ import pytest
 from rig_variants import RIG, build
 
 from usdgarment._resources import resource_dir
-from usdgarment.body import DistanceField
+from usdgarment.body import cached_distance_field
 from usdgarment.dress import body_parts
 from usdgarment.errors import InputError
 from usdgarment.sketch import sketch_garment
@@ -18,7 +18,7 @@ from usdgarment.usd.read_body import read_body
 def setup(tmp_path_factory):
     folder = tmp_path_factory.mktemp("rigs")
     base = read_body(RIG)
-    field = DistanceField.from_mesh(base.points, base.faces, voxel=1.0)
+    field = cached_distance_field(base.points, base.faces, 1.0, cache_dir=None)  # shipped
     garments = {}
     for name in ("shirt", "pantleg"):
         (sketch,) = read_sketches(resource_dir("examples") / name / f"{name}.usda")

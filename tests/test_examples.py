@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from usdgarment._resources import resource_dir
-from usdgarment.body import DistanceField
+from usdgarment.body import cached_distance_field
 from usdgarment.sketch import disk_report, sketch_garment
 from usdgarment.usd.read_sketch import read_sketches
 from usdgarment.usd.scene import read_scene
@@ -28,7 +28,8 @@ pytestmark = pytest.mark.slow
 def mannequin():
     path = resource_dir("examples") / "skirt" / "skirt.usda"
     body = read_scene(path).body
-    return body, DistanceField.from_mesh(body.points, body.faces, voxel=1.0)
+    # the pipeline's field: the one shipped for the mannequin
+    return body, cached_distance_field(body.points, body.faces, 1.0, cache_dir=None)
 
 
 @pytest.mark.parametrize("name", list(TABLE1))
