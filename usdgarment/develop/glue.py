@@ -99,7 +99,13 @@ class Glue:
         # Where each nonzero of K sits, to cut K_ff and K_fp out of K's data directly.
         self._rows = np.repeat(np.arange(n), np.diff(self._indptr))
         self._diag = np.flatnonzero(self._rows == self._indices)
+        # The blocks and order of the usual fixed set (pins and anchors), part of the
+        # precompute; another set (a soft term holding a piece) is cut when first met.
         self._blocks_of: dict[bytes, tuple] = {}
+        if len(self._free):
+            self._blocks_of[self._fixed_idx.tobytes()] = self._cut_blocks(
+                self._free, self._fixed_idx
+            )
 
     def matrix(self, P: NDArray[np.float64]) -> tuple[sp.csr_matrix, NDArray[np.float64]]:
         """Normal equations ``(K, b)`` of Eq. 3 for the moved triangles P (m,3,3), cm.
@@ -184,7 +190,10 @@ class Glue:
         between iterations) are computed once per set of fixed vertices."""
         key = fix.tobytes()
         if key not in self._blocks_of:
-            self._blocks_of = {key: self._cut_blocks(free, fix)}
+            # keep the usual set's entry and the latest other one
+            usual = self._fixed_idx.tobytes()
+            self._blocks_of = {k: v for k, v in self._blocks_of.items() if k == usual}
+            self._blocks_of[key] = self._cut_blocks(free, fix)
         order, ff, (pf, jf), fp, (pp, jp) = self._blocks_of[key]
         nf = len(free)
         # K is symmetric: the CSR rows of K_ff are its CSC columns
