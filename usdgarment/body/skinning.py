@@ -8,6 +8,11 @@ nearest body surface point and :func:`linear_blend_skin` moves it with the skele
 
 from __future__ import annotations
 
+import hashlib
+import threading
+from collections import OrderedDict
+from typing import Any
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
@@ -150,12 +155,33 @@ def _closest_triangles(
     P: NDArray[np.float64], V: NDArray[np.float64], F: NDArray[np.int64]
 ) -> NDArray[np.int64]:
     """(p,) index of a triangle holding the closest surface point of each point (libigl's
-    AABB tree; ten times our centroid k-d trees on the mannequin)."""
+    AABB tree, kept for the next call on the same mesh: a dressing transfers weights twice
+    per body part)."""
+    V = np.ascontiguousarray(V, dtype=np.float64)
+    F = np.ascontiguousarray(F, dtype=np.int64)
+    _, tri, _ = _tree(V, F).squared_distance(V, F, np.ascontiguousarray(P, dtype=np.float64))
+    return np.asarray(tri, dtype=np.int64).reshape(-1)
+
+
+_TREES: OrderedDict[bytes, Any] = OrderedDict()
+_TREES_LOCK = threading.Lock()
+_TREES_KEPT = 8
+
+
+def _tree(V: NDArray[np.float64], F: NDArray[np.int64]) -> Any:
+    """libigl's AABB tree of the mesh, from a small cache keyed by its bytes."""
     import igl
 
-    _, tri, _ = igl.point_mesh_squared_distance(
-        np.ascontiguousarray(P, dtype=np.float64),
-        np.ascontiguousarray(V, dtype=np.float64),
-        np.ascontiguousarray(F, dtype=np.int64),
-    )
-    return np.asarray(tri, dtype=np.int64).reshape(-1)
+    key = hashlib.sha1(V.tobytes() + b"|" + F.tobytes() + repr(V.shape).encode()).digest()
+    with _TREES_LOCK:
+        tree = _TREES.get(key)
+        if tree is not None:
+            _TREES.move_to_end(key)
+            return tree
+    tree = igl.AABB()
+    tree.init(V, F)
+    with _TREES_LOCK:
+        _TREES[key] = tree
+        while len(_TREES) > _TREES_KEPT:
+            _TREES.popitem(last=False)
+    return tree
