@@ -139,6 +139,7 @@ def test_the_bundled_mannequin_is_shipped_and_read_without_building(
         cached_distance_field(mannequin.points, mannequin.faces, 2.0, cache_dir=None)
 
 
+@pytest.mark.slow
 def test_the_shipped_mannequin_field_is_the_field_built_here(mannequin):
     """Fails when the field's algorithm or the mannequin changed without a new entry
     (``rigs/build_fields.py``)."""
