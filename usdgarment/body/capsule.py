@@ -122,6 +122,14 @@ class CapsuleBody:
     joint_weights : (n,4) float64, weights per point, rows sum to 1.
     bind_transforms : (J,4,4) float64, world bind transform per joint (row vectors, cm).
     capsule : (n,) int64, which capsule each point belongs to (for tests).
+
+    Example
+    -------
+    >>> body = capsule_body()
+    >>> body.joint_indices.shape, bool(np.allclose(body.joint_weights.sum(axis=1), 1.0))
+    ((868, 4), True)
+    >>> body.bind_transforms.shape  # (J,4,4) row-vector transforms, cm
+    (21, 4, 4)
     """
 
     points: NDArray[np.float64]
@@ -204,6 +212,14 @@ def capsule_body(*, n_around: int = 10, n_body: int = 3, n_cap: int = 2) -> Caps
         Rest points (n,3) cm (Y up, facing +Z, about 170 cm tall, A pose), triangles
         (m,3) (m < 2,000 at the defaults), the 21-joint skeleton (game_engine names),
         4-influence smooth skin weights and world bind transforms (translations only).
+
+    Example
+    -------
+    >>> body = capsule_body()
+    >>> body.points.shape, body.faces.shape, len(body.joint_names)
+    ((868, 3), (1680, 3), 21)
+    >>> float(body.points[:, 1].max())  # 170 cm tall, Y up
+    170.0
     """
     for name, value, low in (
         ("n_around", n_around, 3),

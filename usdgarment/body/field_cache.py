@@ -125,7 +125,13 @@ def cached_distance_field(
 
 
 def shipped_fields_dir() -> Path:
-    """The folder of the shipped fields, ``rigs/fields`` (in a checkout or a wheel)."""
+    """The folder of the shipped fields, ``rigs/fields`` (in a checkout or a wheel).
+
+    Examples
+    --------
+    >>> shipped_fields_dir().name, any(shipped_fields_dir().glob("field-*.npz"))
+    ('fields', True)
+    """
     return resource_dir("rigs") / "fields"
 
 
@@ -162,6 +168,13 @@ def load_shipped_field(
 
     ``folder``: where to look (default :func:`shipped_fields_dir`). An unreadable entry is
     logged and gives None (the caller builds the field).
+
+    Examples
+    --------
+    >>> import usdgarment.body as ub
+    >>> capsule = ub.capsule_body()
+    >>> load_shipped_field(capsule.points, capsule.faces, 2.0) is None  # not a bundled body
+    True
     """
     V = np.ascontiguousarray(V, dtype=np.float64)
     F = np.ascontiguousarray(F, dtype=np.int64)
@@ -187,7 +200,20 @@ def load_shipped_field(
 
 def save_shipped_field(field: DistanceField, V: ArrayLike, F: ArrayLike, folder: Path) -> Path:
     """Write ``field`` (built from ``(V, F)`` with the default parameters) as a shipped
-    entry under ``folder``; returns its path. Used by ``rigs/build_fields.py``."""
+    entry under ``folder``; returns its path. Used by ``rigs/build_fields.py``.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> import usdgarment.body as ub
+    >>> capsule = ub.capsule_body()
+    >>> field = ub.DistanceField.from_mesh(capsule.points, capsule.faces, voxel=4.0)
+    >>> folder = Path(tempfile.mkdtemp())
+    >>> path = save_shipped_field(field, capsule.points, capsule.faces, folder)
+    >>> again = load_shipped_field(capsule.points, capsule.faces, 4.0, folder=folder)
+    >>> bool(np.abs(again.grid - field.grid).max() <= 1.0 / QUANTUM)
+    True
+    """
     key = shipped_field_key(V, F, field.voxel)
     path = _shipped_path(key, folder)
     path.parent.mkdir(parents=True, exist_ok=True)

@@ -53,6 +53,14 @@ class GradingFrame:
     arm_axes : (2,3,2) per arm (left, right) the front-view polyline shoulder, elbow,
         wrist (x, y cm).
     arm_weight : (n,) float, the skin weight of each vertex on the arms (0..1).
+
+    Example
+    -------
+    >>> import usdgarment as ug
+    >>> from usdgarment.usd import read_body
+    >>> frame = body_frame(read_body(ug.example("skirt")))
+    >>> frame.points.shape == (13380, 3), len(frame.levels)
+    (True, 8)
     """
 
     points: NDArray[np.float64]
@@ -173,7 +181,20 @@ def grading_frame(
     """The grading frame of a body from its rest mesh, the part of each vertex (0 trunk,
     1 left arm, 2 right arm), its measurements (:func:`usdgarment.body.measure_points`),
     the height of its head joint, its arms' (2,3,2) front-view axes and the arm skin
-    weight of each vertex (default: 1 on the arms' vertices, 0 elsewhere)."""
+    weight of each vertex (default: 1 on the arms' vertices, 0 elsewhere).
+
+    Example
+    -------
+    >>> import numpy as np
+    >>> import usdgarment as ug
+    >>> from usdgarment.body import measure_body
+    >>> from usdgarment.usd import read_body
+    >>> body = read_body(ug.example("skirt"))
+    >>> f = body_frame(body)  # what body_frame gives, made again from its parts:
+    >>> g = grading_frame(f.points, f.faces, f.side, measure_body(body), f.levels[6], f.arm_axes)
+    >>> bool(np.array_equal(g.levels, f.levels)), g.arm_weight.shape
+    (True, (13380,))
+    """
     V = np.asarray(points, np.float64)
     F = np.asarray(faces, np.int64)
     side = np.asarray(side, np.int64)
@@ -206,6 +227,14 @@ def body_frame(body) -> GradingFrame:
     ------
     ValueError
         The body cannot be measured (no arms, no crotch: see ``measure_points``).
+
+    Example
+    -------
+    >>> import usdgarment as ug
+    >>> from usdgarment.usd import read_body
+    >>> frame = body_frame(read_body(ug.example("skirt")))
+    >>> frame.levels.round(1).tolist()  # landmark heights, cm, ground to head top
+    [0.2, 77.4, 87.8, 108.4, 126.7, 139.3, 151.6, 166.7]
     """
     from usdgarment.body.measurements import arm_vertices, measure_points
     from usdgarment.body.skeleton import skeleton_structure
@@ -284,7 +313,18 @@ def grade_points(P2: ArrayLike, src: GradingFrame, dst: GradingFrame) -> NDArray
 
     Where the arms join the torso a point follows both mappings, blended by how much the
     skin around it follows the arm (``GradingFrame.arm_share``), so that a stroke along
-    the junction (an armhole) moves smoothly."""
+    the junction (an armhole) moves smoothly.
+
+    Example
+    -------
+    >>> import numpy as np
+    >>> import usdgarment as ug
+    >>> from usdgarment.usd import read_body
+    >>> frame = body_frame(read_body(ug.example("skirt")))
+    >>> P = np.array([[0.0, 100.0], [10.0, 120.0]])  # front-view points, cm
+    >>> bool(np.allclose(grade_points(P, frame, frame), P))  # onto the same body: unmoved
+    True
+    """
     P = np.asarray(P2, np.float64)
     if P.ndim != 2 or P.shape[1] != 2 or not np.isfinite(P).all():
         raise ValueError(f"points must be a finite (k,2) array, got {P.shape}")

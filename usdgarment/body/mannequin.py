@@ -64,6 +64,12 @@ class ShapeSpace:
     base : (n,3) the bundled mannequin's points. deltas : (K,n,3) per target.
     targets : (K,) names. joint_names : (J,). joint_heads, joint_tails : (J,3);
     joint_head_deltas, joint_tail_deltas : (K,J,3). joint_rolls : (J,) radians.
+
+    Example
+    -------
+    >>> space = load_shape_space()
+    >>> space.deltas.shape[1:] == space.base.shape  # one (n,3) delta per target
+    True
     """
 
     base: NDArray[np.float64]
@@ -81,7 +87,14 @@ class ShapeSpace:
 
 
 def load_shape_space(path: str | Path | None = None) -> ShapeSpace:
-    """Read ``rigs/makehuman_shapes.npz`` (or ``path``)."""
+    """Read ``rigs/makehuman_shapes.npz`` (or ``path``).
+
+    Example
+    -------
+    >>> space = load_shape_space()
+    >>> space.base.shape, len(space.targets), space.targets[0]
+    ((13380, 3), 18, 'female')
+    """
     if path is None:
         from usdgarment._resources import resource_dir
 
@@ -130,7 +143,15 @@ def vec_roll_to_mat3(vec: NDArray, roll: float) -> NDArray[np.float64]:
 
 def bone_frames(heads: ArrayLike, tails: ArrayLike, rolls: ArrayLike) -> NDArray[np.float64]:
     """(J,4,4) world rest transforms (USD row vectors, cm) of Blender bones: the local +Y
-    axis runs from head to tail, turned by ``roll`` about it (``rigs/build_makehuman.py``)."""
+    axis runs from head to tail, turned by ``roll`` about it (``rigs/build_makehuman.py``).
+
+    Example
+    -------
+    >>> import numpy as np
+    >>> M = bone_frames([[0.0, 0, 0]], [[0.0, 10, 0]], [0.0])  # a bone along +Y, no roll
+    >>> M.shape, bool(np.allclose(M[0], np.eye(4)))
+    ((1, 4, 4), True)
+    """
     H = np.asarray(heads, np.float64)
     T = np.asarray(tails, np.float64)
     M = np.zeros((len(H), 4, 4))
@@ -153,6 +174,17 @@ class MadeMannequin:
     weights : target name -> weight used.
     measurements : what :func:`measure_points` measures on ``points``.
     request : the requested height and girths, cm, and the sex.
+
+    Example
+    -------
+    >>> import usdgarment as ug
+    >>> from usdgarment.body.measurements import arm_vertices
+    >>> from usdgarment.usd import read_body
+    >>> base = read_body(ug.example("skirt"))
+    >>> made = fit_mannequin(height=175, chest=96, waist=80, hips=100, sex="male",
+    ...                      faces=base.faces, arms=arm_vertices(base))
+    >>> made.points.shape == base.points.shape, sorted(made.request)[:2]
+    (True, ['chest', 'height'])
     """
 
     points: NDArray[np.float64]
@@ -222,6 +254,18 @@ def fit_mannequin(
     ValueError
         An unknown sex, a non-finite or non-positive measurement, or a request the targets
         cannot reach within 1 cm (the message says which girth, and what was reached).
+
+    Example
+    -------
+    >>> import usdgarment as ug
+    >>> from usdgarment.body.measurements import arm_vertices
+    >>> from usdgarment.usd import read_body
+    >>> base = read_body(ug.example("skirt"))
+    >>> made = fit_mannequin(height=175, chest=96, waist=80, hips=100, sex="male",
+    ...                      faces=base.faces, arms=arm_vertices(base))
+    >>> m = made.measurements
+    >>> round(m.height, 1), round(m.chest, 1), round(m.waist, 1), round(m.hips, 1)
+    (175.0, 96.0, 80.0, 100.0)
     """
     if sex not in SEXES:
         raise ValueError(f"sex must be one of {', '.join(SEXES)}, got {sex!r}")

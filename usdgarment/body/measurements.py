@@ -34,7 +34,14 @@ _WAIST_SPAN = (0.35, 0.80)
 
 @dataclass(frozen=True)
 class Measurements:
-    """A body's measurements (cm) and the landmark heights (y, cm) they were taken at."""
+    """A body's measurements (cm) and the landmark heights (y, cm) they were taken at.
+
+    Example
+    -------
+    >>> m = Measurements(170.0, 90.0, 70.0, 96.0, 125.0, 105.0, 88.0, 78.0)
+    >>> m.waist, m.waist_y  # the girth and the height it was taken at, cm
+    (70.0, 105.0)
+    """
 
     height: float
     chest: float
@@ -86,7 +93,18 @@ def _hull_perimeter(P: NDArray[np.float64]) -> float:
 
 def girth(points: ArrayLike, faces: ArrayLike, y: float) -> float:
     """Tape-measure girth (cm) of the mesh at height ``y``: the perimeter of the convex
-    hull of its horizontal cross-section."""
+    hull of its horizontal cross-section.
+
+    Example
+    -------
+    >>> import usdgarment as ug
+    >>> from usdgarment.usd import read_body
+    >>> body = read_body(ug.example("skirt"))
+    >>> arms = arm_vertices(body)
+    >>> torso = body.faces[~arms[body.faces].any(axis=1)]  # the arms left out
+    >>> round(girth(body.points, torso, 108.4), 1)  # at the waist's height, cm
+    66.9
+    """
     V = np.asarray(points, np.float64)
     return _hull_perimeter(_cross_section(V, np.asarray(faces, np.int64), float(y)))
 
@@ -130,6 +148,16 @@ def measure_points(
     ValueError
         Bad shapes, or no arm/torso junction or crotch to be found (not a standing body
         with arms and legs).
+
+    Example
+    -------
+    >>> import usdgarment as ug
+    >>> from usdgarment.usd import read_body
+    >>> body = read_body(ug.example("skirt"))
+    >>> arms = arm_vertices(body)
+    >>> m = measure_points(body.points, body.faces, arms)
+    >>> round(m.waist, 1), round(m.waist_y, 1)  # cm
+    (66.9, 108.4)
     """
     V = np.asarray(points, np.float64)
     F = np.asarray(faces, np.int64)
@@ -174,7 +202,16 @@ def measure_points(
 
 def arm_vertices(body) -> NDArray[np.bool_]:
     """(n,) True at the vertices of ``body`` (a :class:`usdgarment.body.Body`) whose skin
-    weights are mostly (> 0.5) on its arms (:func:`usdgarment.body.skeleton_structure`)."""
+    weights are mostly (> 0.5) on its arms (:func:`usdgarment.body.skeleton_structure`).
+
+    Example
+    -------
+    >>> import usdgarment as ug
+    >>> from usdgarment.usd import read_body
+    >>> arms = arm_vertices(read_body(ug.example("skirt")))
+    >>> arms.shape, int(arms.sum())
+    ((13380,), 4246)
+    """
     from usdgarment.body.skeleton import skeleton_structure
 
     s = skeleton_structure(body.joint_parents, body.bind_transforms[:, 3, :3])
@@ -192,6 +229,14 @@ def measure_body(body) -> Measurements:
     Raises
     ------
     ValueError as :func:`measure_points`, or when the skeleton has no arms.
+
+    Example
+    -------
+    >>> import usdgarment as ug
+    >>> from usdgarment.usd import read_body
+    >>> m = measure_body(read_body(ug.example("skirt")))
+    >>> round(m.height, 1), round(m.chest, 1), round(m.waist, 1), round(m.hips, 1)
+    (166.6, 84.9, 66.9, 95.5)
     """
     from usdgarment.body.skeleton import skeleton_structure
 

@@ -36,7 +36,19 @@ __all__ = ["mirror_symmetric", "sketch_is_mirror_symmetric"]
 def sketch_is_mirror_symmetric(sketch: Sketch, tol: float = 0.01) -> bool:
     """Whether every stroke has a partner of the same kind, side and pin whose points are
     its own mirrored (x -> -x) within ``tol`` cm, in either order (itself for a stroke
-    across the middle)."""
+    across the middle).
+
+    Example
+    -------
+    >>> import numpy as np
+    >>> import usdgarment as ug
+    >>> corners = np.array([[-20.0, 90], [20, 90], [15, 110], [-15, 110]])  # a skirt, cm
+    >>> sketch = ug.Sketch.from_arrays(
+    ...     "skirt", [("contour", "front", corners[[i, (i + 1) % 4]]) for i in range(4)]
+    ... )
+    >>> sketch_is_mirror_symmetric(sketch)  # every stroke has its x -> -x image
+    True
+    """
     strokes = sketch.strokes
     for s in strokes:
         M = np.asarray(s.points, float) * [-1.0, 1.0]
@@ -60,6 +72,19 @@ def mirror_symmetric(g: GarmentMesh, snap: float) -> GarmentMesh | None:
     ----------
     g : the garment (cm), made from a mirror-symmetric sketch.
     snap : cm; vertices nearer than this to x = 0 are moved onto it first.
+
+    Example
+    -------
+    >>> import usdgarment as ug
+    >>> from usdgarment.body import cached_distance_field
+    >>> from usdgarment.sketch import sketch_garment as ug_sketch_garment
+    >>> scene = ug.load(ug.example("skirt"))
+    >>> body = scene.body
+    >>> field = cached_distance_field(body.points, body.faces, 1.0, cache_dir=None)
+    >>> garment = ug_sketch_garment(scene.sketches[0], field, body.points)
+    >>> mirrored = mirror_symmetric(garment, snap=0.6)  # the skirt is drawn symmetric
+    >>> mirrored is not None and len(mirrored.F) == len(garment.F)
+    True
     """
     V = g.V.copy()
     F = g.F

@@ -43,6 +43,13 @@ class SkelData:
     times : (T,) animation time codes.
     trans, rots, scales : (T,J,3), (T,J,4) (w, x, y, z), (T,J,3) local animation.
     idx, w : (n,k) joint indices and weights of the bound mesh.
+
+    Example
+    -------
+    >>> import usdgarment as ug
+    >>> data = read_skel(ug.resource_dir("rigs") / "makehuman.usda")
+    >>> data.parents[:3].tolist(), data.mesh_path
+    ([-1, 0, 1], '/Mannequin/Body')
     """
 
     stage: Usd.Stage
@@ -69,7 +76,15 @@ def _first(stage: Usd.Stage, kind) -> Usd.Prim:
 
 
 def read_skel(stage_or_path: str | Path | Usd.Stage) -> SkelData:
-    """The skeleton, animation and skin of a body asset, flattened into a new stage."""
+    """The skeleton, animation and skin of a body asset, flattened into a new stage.
+
+    Example
+    -------
+    >>> import usdgarment as ug
+    >>> data = read_skel(ug.resource_dir("rigs") / "makehuman.usda")
+    >>> data.names[:3], len(data.names), data.bind.shape
+    (['Root', 'pelvis', 'spine_01'], 53, (53, 4, 4))
+    """
     src = (
         stage_or_path
         if isinstance(stage_or_path, Usd.Stage)
@@ -131,7 +146,20 @@ def _paths(names: Sequence[str], parents: NDArray[np.int64]) -> list[str]:
 
 
 def write_skel(data: SkelData, path: str | Path) -> Path:
-    """Author ``data`` back onto its stage and export it to ``path`` (a flat ``.usda``)."""
+    """Author ``data`` back onto its stage and export it to ``path`` (a flat ``.usda``).
+
+    Example
+    -------
+    >>> import os, tempfile
+    >>> from usdgarment.usd import read_body
+    >>> import usdgarment as ug
+    >>> data = read_skel(ug.resource_dir("rigs") / "makehuman.usda")
+    >>> with tempfile.TemporaryDirectory() as folder:
+    ...     out = write_skel(rename_joints(data, {"Root": "root"}), os.path.join(folder, "a.usda"))
+    ...     names = read_body(out).joint_names[:2]
+    >>> names
+    ('root', 'root/pelvis')
+    """
     stage = data.stage
     paths = Vt.TokenArray(_paths(data.names, data.parents))
     skel = UsdSkel.Skeleton(stage.GetPrimAtPath(data.skel_path))
@@ -173,7 +201,15 @@ def write_skel(data: SkelData, path: str | Path) -> Path:
 
 
 def rename_joints(data: SkelData, rename: Mapping[str, str] | Callable[[str], str]) -> SkelData:
-    """New names (a mapping, names not in it kept, or a function of the old name)."""
+    """New names (a mapping, names not in it kept, or a function of the old name).
+
+    Example
+    -------
+    >>> import usdgarment as ug
+    >>> data = read_skel(ug.resource_dir("rigs") / "makehuman.usda")
+    >>> rename_joints(data, {"Root": "root"}).names[:2]
+    ['root', 'pelvis']
+    """
     fn = rename if callable(rename) else (lambda n: rename.get(n, n))
     data.names = [fn(n) for n in data.names]
     if len(set(data.names)) != len(data.names):
@@ -196,7 +232,17 @@ def _dense(data: SkelData, J: int) -> NDArray[np.float64]:
 
 
 def drop_joints(data: SkelData, drop: Callable[[str], bool]) -> SkelData:
-    """Remove the joints whose name ``drop`` accepts, with all their descendants."""
+    """Remove the joints whose name ``drop`` accepts, with all their descendants (their
+    skin weights go to the nearest kept ancestor); ``data`` is edited in place and returned.
+
+    Example
+    -------
+    >>> import usdgarment as ug
+    >>> data = read_skel(ug.resource_dir("rigs") / "makehuman.usda")
+    >>> data = drop_joints(data, lambda name: name == "thigh_l")  # edits data, returns it
+    >>> len(data.names), [n for n in ("thigh_l", "calf_l", "foot_l", "ball_l") if n in data.names]
+    (49, [])
+    """
     J = len(data.names)
     gone = np.zeros(J, bool)
     for j in range(J):
@@ -262,6 +308,14 @@ def insert_joints(
         take their weight to the twist joint of their stretch of the bone (needs
         ``points``, the mesh's rest points in stage units; without it no weight moves).
     ends : joints that get an unweighted leaf ``<joint>_end``, one bone length beyond.
+
+    Example
+    -------
+    >>> import usdgarment as ug
+    >>> data = read_skel(ug.resource_dir("rigs") / "makehuman.usda")  # 53 joints
+    >>> data = insert_joints(data, twists=[("upperarm_l", "lowerarm_l", 2)], ends=["head"])
+    >>> len(data.names), [n for n in data.names if "twist" in n or n.endswith("_end")]
+    (56, ['upperarm_l_twist1', 'upperarm_l_twist2', 'head_end'])
     """
     for joint, child, count in twists:
         j = data.names.index(joint)
