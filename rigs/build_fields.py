@@ -5,7 +5,7 @@ The pipeline reads a shipped field instead of building it when the body's points
 triangles, the voxel and the field's parameters match bit for bit
 (``usdgarment.body.field_cache``). Shipped here: ``makehuman.usda`` at 1 cm (the voxel of
 ``usdgarment process``). Run after a change to the mannequin or to the field's algorithm:
-``.venv/bin/python rigs/build_fields.py`` (a few seconds); ``tests/test_field_cache.py``
+``.venv/bin/python rigs/build_fields.py`` (a few seconds); ``tests/test_body_field_cache.py``
 fails when an entry no longer matches a fresh build.
 """
 
