@@ -1,8 +1,9 @@
 """The whole ``usdgarment process`` per bundled example, stage by stage (the data
-flow of README): the report's timings plus the total wall time, without the distance-field cache
-(``<name>.total_s``, every stage computed) and with it warm (``<name>.total_warm_s``, the
-mannequin's field read from ``USDGARMENT_CACHE``, as every garment after the first on one
-mannequin)."""
+flow of README): the report's timings plus the total wall time, without the distance-field
+cache folder (``<name>.total_s``, ``USDGARMENT_CACHE=off``) and with it warm
+(``<name>.total_warm_s``). The bundled mannequin's field is shipped (``rigs/fields``), so
+both read it and take about the same time; a body of one's own builds its field once
+(``body.df_build_s``) and then reads it from the cache folder."""
 
 import json
 import os
