@@ -30,8 +30,6 @@ SLOW = {
 MISSING = {
     "usdgarment.approved": {"ApprovedGarment", "garment_of_input", "load_garment"},
     "usdgarment.bake": {"assemble", "bake"},
-    "usdgarment.body.field_cache": {"cached_distance_field"},
-    "usdgarment.develop.approximate": {"approximate", "approximate_with_history"},
     "usdgarment.develop.glue": {"Glue", "glue"},
     "usdgarment.develop.local_fit": {"LocalFit", "local_fit"},
     "usdgarment.develop.tradeoff_plot": {"plot_tradeoff"},
