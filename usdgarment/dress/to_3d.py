@@ -14,11 +14,10 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from usdgarment.geometry import locate_in_triangles
 from usdgarment.patterns.pattern import Pattern
 
 __all__ = ["lift_control_grid"]
-
-_CHUNK = 1 << 21
 
 
 def _border_edges(pt: Pattern) -> NDArray[np.int64]:
@@ -50,27 +49,7 @@ def lift_control_grid(pattern: Pattern, uv: ArrayLike) -> NDArray[np.float64]:
     shape = Q.shape[:-1]
     Q = Q.reshape(-1, 2).copy()
     UV, F, V = pattern.UV, pattern.F, pattern.V
-    A, B, C = UV[F[:, 0]], UV[F[:, 1]], UV[F[:, 2]]
-    e1, e2 = B - A, C - A
-    det = e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]
-    det = np.where(np.abs(det) > 1e-300, det, 1e-300)
-    tri = np.full(len(Q), -1, np.int64)
-    bary = np.zeros((len(Q), 3))
-    step = max(1, _CHUNK // max(len(F), 1))
-    tol = -1e-9
-    for a in range(0, len(Q), step):
-        q = Q[a : a + step]
-        d = q[:, None, :] - A[None]
-        wb = (d[..., 0] * e2[None, :, 1] - d[..., 1] * e2[None, :, 0]) / det[None]
-        wc = (e1[None, :, 0] * d[..., 1] - e1[None, :, 1] * d[..., 0]) / det[None]
-        wa = 1.0 - wb - wc
-        worst = np.minimum(np.minimum(wa, wb), wc)
-        best = np.argmax(worst, axis=1)
-        inside = worst[np.arange(len(q)), best] >= tol
-        rows = np.arange(a, a + len(q))
-        tri[rows[inside]] = best[inside]
-        r = np.arange(len(q))
-        bary[rows[inside]] = np.stack([wa[r, best], wb[r, best], wc[r, best]], axis=-1)[inside]
+    tri, bary = locate_in_triangles(UV, F, Q)
     out = np.flatnonzero(tri < 0)
     if len(out):
         E = _border_edges(pattern)

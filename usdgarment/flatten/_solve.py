@@ -20,10 +20,16 @@ _BLAS: ThreadpoolController | None = None
 
 
 def one_blas_thread():
-    """Context manager: BLAS on one thread. SuperLU's supernodes are small, and threaded
-    BLAS only adds overhead on them (on a loaded 2-core machine the 14k-face deep cap's
-    unfolding took 1.7 times as long with OpenBLAS's two threads). Process-wide while it
-    lasts: the flattening runs alone in ``process``."""
+    """Context manager: BLAS on one thread while it lasts (process-wide), for SuperLU's
+    small supernodes, on which threaded BLAS only adds overhead (docs/flatten/).
+
+    Examples
+    --------
+    >>> from threadpoolctl import threadpool_info
+    >>> with one_blas_thread():
+    ...     all(p["num_threads"] == 1 for p in threadpool_info() if p["user_api"] == "blas")
+    True
+    """
     global _BLAS
     if _BLAS is None:
         _BLAS = ThreadpoolController()

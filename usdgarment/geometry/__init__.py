@@ -1,9 +1,11 @@
 """Geometry shared by the stages: mesh validation, edges, areas and angles
 (:mod:`usdgarment.geometry.mesh`), closest points on triangles
-(:mod:`usdgarment.geometry.triangles`) and polylines (:mod:`usdgarment.geometry.polyline`).
+(:mod:`usdgarment.geometry.triangles`), points in planar triangulations
+(:mod:`usdgarment.geometry.locate`) and polylines (:mod:`usdgarment.geometry.polyline`).
 Plain numpy in and out; every stage uses these instead of its own copy.
 """
 
+from usdgarment.geometry.locate import locate_in_triangles
 from usdgarment.geometry.mesh import (
     corner_angles,
     degenerate_faces,
@@ -30,6 +32,7 @@ __all__ = [
     "edge_keys",
     "face_edges",
     "face_normals",
+    "locate_in_triangles",
     "nearest_on_polyline",
     "point_segment_distance",
     "polyline_length",
