@@ -6,7 +6,7 @@ import pytest
 from usdgarment.body.distance_field import DistanceField
 from usdgarment.dress import Dressing, penetration
 from usdgarment.dress._tube import tube_garment
-from usdgarment.dress.pose import _inv3_rows
+from usdgarment.dress.skin_weights import inv3_rows
 
 # The torso capsule's cross-section is an ellipse of 15 x 10 cm: a tube of radius 13 cm
 # cuts through its sides (the collision steps have work to do), one of 17 cm is clear.
@@ -197,7 +197,7 @@ def test_inv3_rows_inverts_every_matrix():
     rng = np.random.default_rng(4)
     Q, _ = np.linalg.qr(rng.normal(size=(500, 3, 3)))
     L = Q * rng.uniform(0.6, 1.2, size=(500, 1, 3)) + 0.1 * rng.normal(size=(500, 3, 3))
-    inv = _inv3_rows(np.ascontiguousarray(L.reshape(-1, 9).T)).T.reshape(-1, 3, 3)
+    inv = inv3_rows(np.ascontiguousarray(L.reshape(-1, 9).T)).T.reshape(-1, 3, 3)
     np.testing.assert_allclose(inv, np.linalg.inv(L), rtol=1e-9, atol=1e-9)
     np.testing.assert_allclose(L @ inv, np.broadcast_to(np.eye(3), L.shape), atol=1e-9)
 

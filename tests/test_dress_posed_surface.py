@@ -10,7 +10,7 @@ import pytest
 import trimesh
 
 from usdgarment.dress import _posed_surface as posed_surface
-from usdgarment.dress._posed_surface import _PosedSurface
+from usdgarment.dress._posed_surface import PosedSurface
 
 
 def _exact(P, V, F):
@@ -27,7 +27,7 @@ def sphere():
 
 def test_signed_distance_is_exact_near_a_closed_mesh(sphere):
     V, F = sphere
-    S = _PosedSurface(F, len(V))
+    S = PosedSurface(F, len(V))
     S.set_points(V)
     rng = np.random.default_rng(2)
     u = rng.normal(size=(3000, 3))
@@ -44,7 +44,7 @@ def test_signed_distance_is_exact_near_a_closed_mesh(sphere):
 
 def test_points_beyond_reach_are_not_searched(sphere):
     V, F = sphere
-    S = _PosedSurface(F, len(V))
+    S = PosedSurface(F, len(V))
     S.set_points(V)
     d, C, _ = S.signed_distance(np.array([[0.0, 0.0, 30.0], [0.0, 0.0, 10.5]]), reach=3.0)
     assert np.isinf(d[0]) and np.isnan(C[0]).all()
@@ -61,7 +61,7 @@ def test_self_intersection_is_seen(sphere):
     V, F = sphere
     V2 = np.concatenate([V, V + [15.0, 0.0, 0.0]])
     F2 = np.concatenate([F, F + len(V)])
-    S = _PosedSurface(F2, len(V2))
+    S = PosedSurface(F2, len(V2))
     S.set_points(V2)
     # The spheres cross on the circle x = 7.5, radius sqrt(100 - 7.5^2) in the y-z plane.
     rng = np.random.default_rng(3)
@@ -86,7 +86,7 @@ def test_self_intersection_is_seen(sphere):
 
 def test_set_points_follows_the_pose(sphere):
     V, F = sphere
-    S = _PosedSurface(F, len(V))
+    S = PosedSurface(F, len(V))
     S.set_points(V)
     S.set_points(V * 0.5 + [1.0, 2.0, 3.0])
     d, _, _ = S.signed_distance(np.array([[1.0, 2.0, 8.5]]))
@@ -98,7 +98,7 @@ def test_a_stray_vertex_is_not_searched(sphere):
     """A point of the mesh that no triangle uses (has no one-ring) is never the nearest."""
     V, F = sphere
     V2 = np.concatenate([V, [[0.0, 0.0, 10.6]]])
-    S = _PosedSurface(F, len(V2))
+    S = PosedSurface(F, len(V2))
     S.set_points(V2)
     P = np.array([[0.0, 0.0, 10.55], [0.0, 0.0, 9.5]])
     d, _, _ = S.signed_distance(P)
@@ -115,7 +115,7 @@ def test_nearest_matches_a_brute_force_search(sphere, forked, monkeypatch):
     with scipy's tree, which a forked process uses."""
     monkeypatch.setattr(posed_surface, "_FORKED", forked)
     V, F = sphere
-    S = _PosedSurface(F, len(V))
+    S = PosedSurface(F, len(V))
     S.set_points(V)
     rng = np.random.default_rng(5)
     P = rng.uniform(-14.0, 14.0, size=(500, 3))
@@ -129,7 +129,7 @@ def test_nearest_matches_a_brute_force_search(sphere, forked, monkeypatch):
         D[np.arange(500)[:, None], np.minimum(j, len(V) - 1)][within], ref[within]
     )
     assert np.all(np.isinf(dist[~within])) and np.all(j[~within] == len(V))
-    tri = _PosedSurface(np.array([[0, 1, 2]]), 3)
+    tri = PosedSurface(np.array([[0, 1, 2]]), 3)
     tri.set_points(np.eye(3))
     d5, j5 = tri.nearest(np.zeros((1, 3)), 5)
     assert np.all(np.isfinite(d5[0, :3])) and np.all(np.isinf(d5[0, 3:]))
@@ -151,7 +151,7 @@ def test_a_forked_process_can_query(sphere):
     """GNU OpenMP's thread pool (pykdtree's queries) does not survive a fork: a child's
     query on it would hang. A forked process uses scipy's tree, the same neighbours."""
     V, F = sphere
-    S = _PosedSurface(F, len(V))
+    S = PosedSurface(F, len(V))
     S.set_points(V)
     P = np.random.default_rng(7).uniform(-12.0, 12.0, size=(20000, 3))
     ref = S.nearest(P, 2)  # starts the OpenMP threads in this process
@@ -169,7 +169,7 @@ def test_a_posed_surface_pickles(sphere):
     import pickle
 
     V, F = sphere
-    S = _PosedSurface(F, len(V))
+    S = PosedSurface(F, len(V))
     with pytest.raises(ValueError, match="no posed points"):
         S.nearest(V[:2])
     S.set_points(V)

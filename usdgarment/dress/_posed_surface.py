@@ -1,6 +1,6 @@
 """Signed distance to the posed body near its surface, without a per-pose tree of triangles.
 
-Per pose :class:`_PosedSurface` builds only a k-d tree of the posed body *vertices*
+Per pose :class:`PosedSurface` builds only a k-d tree of the posed body *vertices*
 (pykdtree, 0.7 ms for the mannequin's 13k points); the signed distance of a query point
 is then taken to the triangles around its ``k`` nearest vertices (their one-rings): the
 exact closest point on those triangles (Ericson, *Real-Time Collision Detection*, 5.1.5;
@@ -9,7 +9,7 @@ closest feature (face, edge or vertex; Baerentzen and Aanaes 2005), which is exa
 closed manifold mesh when the closest triangle is among them. Where the posed body
 intersects itself (a calf inside the thigh in a squat) the closest sheet may be one
 inside another part: the sign is then *inside* when any of the ``k`` one-rings says so,
-and the disagreement is counted (:attr:`_PosedSurface.conflicts`) so that the caller can
+and the disagreement is counted (:attr:`PosedSurface.conflicts`) so that the caller can
 fall back to a global winding number. The set-up is topology only (vertex one-rings,
 the face across each edge), built once from the rest mesh.
 """
@@ -55,7 +55,7 @@ _EDGE_SLOT[[_EDGE_AB, _EDGE_BC, _EDGE_CA]] = [0, 1, 2]
 _CONFLICT_CM = 0.05
 
 
-class _PosedSurface:
+class PosedSurface:
     """Topology of a closed triangle mesh, posed per call of :meth:`set_points`."""
 
     def __init__(self, faces: NDArray[np.int64], n_points: int):

@@ -5,7 +5,10 @@ per garment, it fits the control mesh to the patterns (Sec. 6.1,
 :func:`fit_control_mesh`), lifts it onto the developable panels (:func:`lift_control_grid`)
 and makes one :class:`usdgarment.folds.BucklingMesh` per panel whose rest lengths are
 measured there. :meth:`Dressing.pose` then gives the garment with folds for one skeleton
-pose (Sec. 6.2):
+pose (Sec. 6.2), composing the modules of the steps: :mod:`usdgarment.dress.skin_weights`
+(step 2), :mod:`usdgarment.dress.strain` (step 2b), :mod:`usdgarment.dress.seams` (the
+welds and attachments that keep the garment closed) and
+:mod:`usdgarment.dress.collisions` (steps 4-6):
 
 1. *External forces, rest space.* Loose parts (control points farther than
    ``loose_gap`` from the body) are pulled across the part's axis towards it by
@@ -63,7 +66,7 @@ pose (Sec. 6.2):
    body vertices (built per pose) screens the refined vertices (those less than the
    ramp's reach plus 0.5 mm above the tangent plane of their nearest body vertex); each
    of those gets its exact local signed distance (closest point on the one-rings of its
-   two nearest body vertices, angle-weighted pseudonormal sign: :class:`_PosedSurface`)
+   two nearest body vertices, angle-weighted pseudonormal sign: :class:`PosedSurface`)
    and moves out along the pseudonormal by the same smooth ramp, capped (up to four
    rounds, each on what the last moved); no vertex snaps to a closest point. (The
    pseudonormal still turns over where a vertex crosses the middle of a thin part, a
@@ -104,20 +107,18 @@ from collections.abc import Sequence
 import numpy as np
 import scipy.sparse as sp
 from numpy.typing import NDArray
-from scipy import ndimage
 from scipy.sparse.linalg import splu
 
 from usdgarment._threads import submit
 from usdgarment.body.body import Body
 from usdgarment.body.distance_field import DistanceField
-from usdgarment.body.skinning import transfer_weights
-from usdgarment.dress._posed_surface import _PosedSurface
+from usdgarment.dress import collisions, seams, skin_weights, strain
+from usdgarment.dress._posed_surface import PosedSurface
 from usdgarment.dress.body_parts import BodyPart, body_parts
 from usdgarment.dress.control_mesh import ControlGrid, fit_control_mesh
 from usdgarment.dress.to_3d import lift_control_grid
 from usdgarment.folds.buckling_mesh import BucklingMesh
 from usdgarment.folds.fabrics import fabric as _fabric
-from usdgarment.geometry import point_segment_distance as _point_segment_distance
 from usdgarment.patterns.pack import Packing
 from usdgarment.patterns.pattern import Pattern
 from usdgarment.sketch.garment_mesh import GarmentMesh
@@ -136,58 +137,8 @@ _NUMBER_OPTIONS = (
     "limit_iterations",
     "seam_blend",
 )
-# Step 2b: weight of the pull towards the skinned control points against one constraint
-# (small: where skinning would stretch the cloth, the cloth slides instead).
-_ANCHOR = 0.002
-# cm: the rest-space push-outs of steps 2b and 4 saturate smoothly at about this depth
-# (deeper "inside" in rest space is mostly inverse skinning's error; step 5 checks the
-# posed body itself).
-_PUSH_CAP = 1.5
-_POSED_ROUNDS = 4  # step 5's rounds, each on what the last one moved
-_REQUERY_CM = 0.5  # step 4 moves beyond which step 5's screen asks the k-d tree again
-_SEAM_REACH = 3.0  # times the attach tolerance, for border vertices sewn to that panel
 
 log = logging.getLogger(__name__)
-
-
-def _weight_matrix(idx: NDArray, w: NDArray, n_joints: int) -> sp.csr_matrix:
-    """(n, J) sparse skin-weight matrix from k influences per point."""
-    n, k = idx.shape
-    rows = np.repeat(np.arange(n), k)
-    return sp.csr_matrix((w.ravel(), (rows, idx.ravel())), shape=(n, n_joints))
-
-
-def _blend(W: sp.csr_matrix, M: NDArray) -> NDArray[np.float64]:
-    """(n,4,3) blended affine parts of the skinning matrices (row-vector convention)."""
-    return (W @ M[:, :, :3].reshape(len(M), 12)).reshape(-1, 4, 3)
-
-
-def _inv3_rows(T: NDArray) -> NDArray[np.float64]:
-    """Inverses of n 3x3 matrices given as rows (9, n) (row-major entries), by the
-    adjugate; (9, n) rows again (contiguous rows: faster than strided (n,3,3) slices)."""
-    a, b, c, d, e, f, g, h, i = T[:9]
-    A, B, C = e * i - f * h, f * g - d * i, d * h - e * g
-    det = a * A + b * B + c * C
-    out = np.empty((9, T.shape[1]))
-    out[0], out[3], out[6] = A, B, C
-    out[1], out[4], out[7] = c * h - b * i, a * i - c * g, b * g - a * h
-    out[2], out[5], out[8] = b * f - c * e, c * d - a * f, a * e - b * d
-    out /= det
-    return out
-
-
-def _capped(x: NDArray) -> NDArray[np.float64]:
-    """``_PUSH_CAP tanh(x / _PUSH_CAP)``: x for small pushes, at most the cap for deep
-    ones (smooth, 1-Lipschitz)."""
-    return _PUSH_CAP * np.tanh(x / _PUSH_CAP)
-
-
-def _ramp(d: NDArray, clearance: float, width: float) -> NDArray[np.float64]:
-    """Push-out amount (cm) for a signed distance d: ``clearance - d`` below
-    ``clearance - width``, 0 above ``clearance + width``, a quadratic between (C1,
-    1-Lipschitz in d, and d + ramp(d) >= clearance - width / 4 wherever it acts)."""
-    x = clearance + width - d
-    return np.where(x >= 2.0 * width, x - width, np.where(x > 0.0, x * x / (4.0 * width), 0.0))
 
 
 class Dressing:
@@ -286,7 +237,7 @@ class Dressing:
         self.field = field
         self.clearance = float(clearance)
         self._posed_reach = 4.0
-        self._ramp_width = 0.1  # cm, the fall-off of the smooth push-outs (_ramp)
+        self._ramp_width = 0.1  # cm, the fall-off of the smooth push-outs (collisions.ramp)
         # Step 5 asks the vertices less than this above their nearest body vertex's tangent
         # plane (the ramp acts below clearance + width; the plane is not the surface).
         self._posed_screen = self.clearance + self._ramp_width + 0.05
@@ -299,7 +250,8 @@ class Dressing:
         rest = [
             lift_control_grid(pt, g.uv) for pt, g in zip(self.patterns, self.grids, strict=True)
         ]
-        pairs = self._seam_pairs(rest, weld_tol)
+        names = [pt.name for pt in self.patterns]
+        pairs = seams.seam_pairs(rest, weld_tol, names)
         for (p, c), (q, d) in pairs:
             mean = 0.5 * (rest[p][:, c] + rest[q][:, d])
             rest[p][:, c] = mean
@@ -324,7 +276,7 @@ class Dressing:
                 for m, pt in zip(self.meshes, self.patterns, strict=True)
             ]
         )
-        self._weld = self._weld_matrix(pairs)
+        self._weld = seams.weld_matrix(pairs, self._grid_shapes, self.vertex_offsets)
         # Control points at rest after the external forces and the rest push-out.
         shapes = [R.shape[:2] for R in rest]
         self.control_offsets = np.concatenate([[0], np.cumsum([a * b for a, b in shapes])])
@@ -333,23 +285,38 @@ class Dressing:
         C_mod = C + self._forces(C, gravity, loose_gap, sleeve_push)
         self._c_posed_rest = field.push_out(C_mod, self.clearance)
         self._c_idx, self._c_w = self._transfer(C, self.control_offsets)
+        J = len(body.joint_names)
         if bend_spread > 0:
-            self._c_idx, self._c_w = self._spread_along_limbs(bend_spread)
+            self._c_idx, self._c_w = skin_weights.spread_along_limbs(
+                self._c_idx,
+                self._c_w,
+                J,
+                self.rest_controls,
+                [g.part for g in self.grids],
+                self.control_offsets,
+                bend_spread,
+            )
         self.stretch_limit = float(stretch_limit)
         self.limit_iterations = int(limit_iterations)
-        self._set_constraints(pairs, weld_tol)
+        k = strain.strain_constraints(
+            self._c_posed_rest,
+            self.grids,
+            self.patterns,
+            self.control_offsets,
+            pairs,
+            weld_tol,
+            self.stretch_limit,
+        )
+        self._k_a, self._k_b, self._k_limit, self._k_inc, self._k_matrix = k
+        self._k_lu = None  # the global step's factorisation, made on first use
         if seam_blend > 0:
-            self._c_idx, self._c_w = self._blend_across_seams(int(seam_blend))
-        V0 = self._evaluate(self._c_rest)
-        S = self._attach_matrix(V0, 2.0 * weld_tol)
-        # The border vertices that follow another panel's border (not seam welds).
-        self._attached = np.zeros(self.n_vertices, bool) if S is None else S.diagonal() != 1.0
-        if S is not None:
-            S = (S @ S @ S).tocsr()  # chains: a sleeve back on a sleeve front on the torso
-            self._weld = S if self._weld is None else (S @ self._weld).tocsr()
-        sq = self._weld.multiply(self._weld) if self._weld is not None else None
-        self._attach_w2 = (
-            np.ones(self.n_vertices) if sq is None else np.asarray(sq.sum(axis=1)).ravel()
+            self._c_idx, self._c_w = skin_weights.blend_across_seams(
+                self._c_idx, self._c_w, J, self._k_a, self._k_b, int(seam_blend)
+            )
+        S = self._attach_matrix(self._evaluate(self._c_rest), 2.0 * weld_tol)
+        # _attached: the border vertices that follow another panel's border (not welds).
+        self._weld, self._attached, self._attach_w2 = seams.seam_operator(
+            self._weld, S, self.n_vertices
         )
         # The rest spline through the control points strays from the developable surface
         # where the grid is coarse for its curvature or skewed (a sleeve cap: up to 5 cm,
@@ -365,9 +332,8 @@ class Dressing:
         self.rest_points = V0
         self._v_grad = field.gradient(V0)
         self._v_idx, self._v_w = self._transfer(V0, self.vertex_offsets)
-        J = len(body.joint_names)
-        self._c_W = _weight_matrix(self._c_idx, self._c_w, J)
-        W = _weight_matrix(self._v_idx, self._v_w, J)
+        self._c_W = skin_weights.weight_matrix(self._c_idx, self._c_w, J)
+        W = skin_weights.weight_matrix(self._v_idx, self._v_w, J)
         if self._weld is not None:
             # A welded or attached vertex moves with the vertices it follows: it takes their
             # skin weights too, so that step 4 maps it back to rest space with the
@@ -379,7 +345,7 @@ class Dressing:
         self._c_grad = field.gradient(self._c_posed_rest)
         # Steps 5-6: the body's topology once; its posed points, normals and k-d tree for
         # the last pose asked for (a shot of thousands of frames must not hold one each).
-        self._surface = _PosedSurface(body.faces, len(body.points)) if posed_pass else None
+        self._surface = PosedSurface(body.faces, len(body.points)) if posed_pass else None
         self._surface_pose = -1
         self._tree_pose = -1
         log.info(
@@ -416,202 +382,24 @@ class Dressing:
             raise ValueError(f"gravity must be in [0, 1], got {options['gravity']!r}")
 
     # ------------------------------------------------------------------ set-up helpers
+    # ------------------------------------------------------------------ set-up helpers
+    @property
+    def _grid_shapes(self) -> list[tuple[int, int]]:
+        """Per panel, its fold mesh's (NR, NC) vertex grid."""
+        return [m.grid_shape for m in self.meshes]
+
     def _transfer(self, P, offsets):
         """Skin weights of points P (pattern i owns rows offsets[i]:offsets[i+1]) from the
         body triangles of each pattern's part (``BodyPart.skin_faces``)."""
-        b = self.body
-        idx = np.zeros((len(P), 4), np.int64)
-        w = np.zeros((len(P), 4))
-        part_of = {p: part for part in self.parts for p in part.panels}
-        groups: dict[int, list[int]] = {}
-        for i, pt in enumerate(self.patterns):
-            part = part_of.get(pt.panel)
-            groups.setdefault(-1 if part is None else self.parts.index(part), []).append(i)
-        for g, members in sorted(groups.items()):
-            rows = np.concatenate([np.arange(offsets[i], offsets[i + 1]) for i in members])
-            skin = None if g < 0 else self.parts[g].skin_faces
-            F = b.faces if skin is None else b.faces[skin]
-            idx[rows], w[rows] = transfer_weights(
-                P[rows], b.points, F, b.joint_indices, b.joint_weights
-            )
-        return idx, w
-
-    def _spread_along_limbs(self, sigma):
-        """Step 2's ``bend_spread``: on arm and leg panels, every control point's skin
-        weights become the Gaussian-weighted mean (sigma cm of rest arc length along its
-        column) of its column's; the 8 largest are kept, renormalised."""
-        J = len(self.body.joint_names)
-        W = _weight_matrix(self._c_idx, self._c_w, J).toarray()
-        for i, (R, g) in enumerate(zip(self.rest_controls, self.grids, strict=True)):
-            if not g.part.startswith(("arm", "leg")):
-                continue
-            nr, nc = R.shape[:2]
-            o = self.control_offsets[i]
-            G = W[o : o + nr * nc].reshape(nr, nc, J)
-            seg = np.linalg.norm(np.diff(R, axis=0), axis=2)
-            s = np.concatenate([np.zeros((1, nc)), np.cumsum(seg, axis=0)])
-            d = (s[:, None, :] - s[None, :, :]) / sigma  # (nr, nr, nc)
-            K = np.exp(-0.5 * d * d)
-            K /= K.sum(axis=1, keepdims=True)
-            W[o : o + nr * nc] = np.einsum("ijc,jcq->icq", K, G).reshape(-1, J)
-        k = min(8, J)
-        idx = np.argsort(-W, axis=1, kind="stable")[:, :k]
-        w = np.take_along_axis(W, idx, axis=1)
-        w /= w.sum(axis=1, keepdims=True)
-        return idx.astype(np.int64), w
-
-    def _blend_across_seams(self, steps):
-        """Step 2's skin weights made continuous across the seams: ``steps`` rounds of
-        averaging every control point's weights with the mean of its neighbours in the
-        constraint graph (grid edges, seams, border nodes held by another panel), so
-        that an armhole's two sides (torso and sleeve) move with one blended transform
-        and the cloth between does not tear into blades as the arm rises; the 8 largest
-        weights kept, renormalised."""
-        J = len(self.body.joint_names)
-        W = _weight_matrix(self._c_idx, self._c_w, J).toarray()
-        a, b = self._k_a, self._k_b
-        n = len(W)
-        A = sp.csr_matrix((np.ones(2 * len(a)), (np.r_[a, b], np.r_[b, a])), shape=(n, n))
-        deg = np.maximum(np.asarray(A.sum(axis=1)).ravel(), 1.0)
-        avg = (sp.diags(0.5 / deg) @ A).tocsr()
-        for _ in range(steps):
-            W = 0.5 * W + avg @ W
-        k = min(8, J)
-        idx = np.argsort(-W, axis=1, kind="stable")[:, :k]
-        w = np.take_along_axis(W, idx, axis=1)
-        w /= w.sum(axis=1, keepdims=True)
-        return idx.astype(np.int64), w
-
-    def _seam_pairs(self, rest, tol):
-        cols = []
-        for p, R in enumerate(rest):
-            for c in (0, R.shape[1] - 1):
-                cols.append((p, c))
-        pairs, used = [], set()
-        for i, (p, c) in enumerate(cols):
-            if (p, c) in used:
-                continue
-            best, best_d = None, tol
-            for q, d in cols[i + 1 :]:
-                if (q, d) in used or (q == p and d == c) or rest[q].shape[0] != rest[p].shape[0]:
-                    continue
-                dist = float(np.max(np.linalg.norm(rest[p][:, c] - rest[q][:, d], axis=1)))
-                if dist < best_d:
-                    best, best_d = (q, d), dist
-            if best is not None:
-                pairs.append(((p, c), best))
-                used.update({(p, c), best})
-                log.debug(
-                    "seam: %s col %d <-> %s col %d (%.2f cm)",
-                    self.patterns[p].name,
-                    c,
-                    self.patterns[best[0]].name,
-                    best[1],
-                    best_d,
-                )
-        return pairs
-
-    def _weld_matrix(self, pairs):
-        n = self.n_vertices
-        rows, cols = [], []
-        for (p, c), (q, d) in pairs:
-            NRp, NCp = self.meshes[p].grid_shape
-            NRq, NCq = self.meshes[q].grid_shape
-            I = np.arange(NRp)
-            Jp = 0 if c == 0 else NCp - 1
-            Jq = 0 if d == 0 else NCq - 1
-            a = self.vertex_offsets[p] + I * NCp + Jp
-            b = self.vertex_offsets[q] + I * NCq + Jq
-            rows += [a, b]
-            cols += [b, a]
-        if not rows:
-            return None
-        a = np.concatenate(rows)
-        b = np.concatenate(cols)
-        A = sp.coo_matrix((np.ones(len(a)), (a, b)), shape=(n, n)).tocsr()
-        A = A + sp.identity(n, format="csr")
-        ncomp, lab = sp.csgraph.connected_components(A, directed=False)
-        G = sp.csr_matrix((np.ones(n), (lab, np.arange(n))), shape=(ncomp, n))
-        cnt = np.asarray(G.sum(axis=1)).ravel()
-        return (G.T @ sp.diags(1.0 / cnt) @ G).tocsr()
-
-    def _set_constraints(self, pairs, weld_tol):
-        """Step 2b's constraints on the control points: every grid edge (a thread of the
-        weave; shear stays free, as in woven cloth) at most ``stretch_limit`` times its
-        length on the pattern (or at rest, where the rest push-out already made it
-        longer), the two columns of a seam together, and a border node held by an
-        earlier panel's border (a sleeve's armhole on the torso, as ``_attach_matrix``
-        does for the refined vertices) at most as far from that panel's nearest border
-        node as at rest."""
-        C0 = self._c_posed_rest
-        a_list, b_list, lim = [], [], []
-        grid_idx = []
-        for i, g in enumerate(self.grids):
-            nr, nc = g.shape
-            ids = self.control_offsets[i] + np.arange(nr * nc).reshape(nr, nc)
-            grid_idx.append(ids)
-            uv = g.uv
-            for sa, sb in (
-                ((slice(None), slice(0, -1)), (slice(None), slice(1, None))),
-                ((slice(0, -1), slice(None)), (slice(1, None), slice(None))),
-            ):
-                a, b = ids[sa].ravel(), ids[sb].ravel()
-                l_uv = np.linalg.norm(uv[sa] - uv[sb], axis=-1).ravel()
-                l_0 = np.linalg.norm(C0[a] - C0[b], axis=1)
-                a_list.append(a)
-                b_list.append(b)
-                lim.append(self.stretch_limit * np.maximum(l_uv, l_0))
-        held = set()
-        for (p, c), (q, d) in pairs:
-            a, b = grid_idx[p][:, c], grid_idx[q][:, d]
-            a_list.append(a)
-            b_list.append(b)
-            lim.append(np.zeros(len(a)))
-            held.update(a.tolist())
-            held.update(b.tolist())
-        order = sorted(range(len(self.grids)), key=lambda i: (self.grids[i].part != "torso", i))
-        name_of = [pt.name for pt in self.patterns]
-
-        def border(i):
-            ids = grid_idx[i]
-            return np.unique(np.concatenate([ids[0], ids[-1], ids[:, 0], ids[:, -1]]))
-
-        for pos, i in enumerate(order[1:], start=1):
-            q = np.array([v for v in border(i) if v not in held], np.int64)
-            if len(q) == 0:
-                continue
-            o = self.control_offsets[i]
-            uvq = self.grids[i].uv.reshape(-1, 2)[q - o]
-            partner = self.patterns[i].border_partner(uvq)
-            for j in order[:pos]:
-                qq = q[partner == name_of[j]]
-                if len(qq) == 0:
-                    continue
-                t = border(j)
-                D = np.linalg.norm(C0[qq][:, None] - C0[t][None], axis=2)
-                k = np.argmin(D, axis=1)
-                dist = D[np.arange(len(qq)), k]
-                near = dist < _SEAM_REACH * 2.0 * weld_tol
-                a_list.append(qq[near])
-                b_list.append(t[k[near]])
-                lim.append(dist[near])
-        a = np.concatenate(a_list).astype(np.int64)
-        b = np.concatenate(b_list).astype(np.int64)
-        n = len(C0)
-        E = len(a)
-        ends = np.concatenate([a, b])
-        signs = np.concatenate([np.ones(E), -np.ones(E)])
-        inc = sp.csr_matrix((signs, (ends, np.tile(np.arange(E), 2))), shape=(n, E))
-        self._k_a, self._k_b, self._k_limit, self._k_inc = a, b, np.concatenate(lim), inc
-        # The global step's matrix (constant: factorised once, on first use).
-        self._k_matrix = (inc @ inc.T + _ANCHOR * sp.identity(n)).tocsc()
-        self._k_lu = None
+        return skin_weights.transfer_to_parts(self.body, self.parts, self.patterns, P, offsets)
 
     def __getstate__(self) -> dict:
         # A SuperLU factorisation does not pickle: it is made again on first use.
         return {**self.__dict__, "_k_lu": None}
 
     def _forces(self, C, gravity, loose_gap, sleeve_push):
+        """Step 1's displacements of the rest control points C (Nc, 3): gravity across
+        each part's axis for loose points, the sleeve push along the arm axis."""
         D = np.zeros_like(C)
         for part in self.parts:
             members = [i for i, pt in enumerate(self.patterns) if pt.panel in part.panels]
@@ -657,60 +445,21 @@ class Dressing:
 
     def _border_polylines(self, i):
         """Vertex index sequences of the four border lines of mesh i's refined grid."""
-        NR, NC = self.meshes[i].grid_shape
-        g = self.vertex_offsets[i] + np.arange(NR * NC).reshape(NR, NC)
-        return [g[0], g[-1], g[:, 0], g[:, -1]]
+        return seams.border_polylines(self.meshes[i].grid_shape, self.vertex_offsets[i])
 
     def _attach_matrix(self, V0, tol):
-        """Seams that are not two matching border columns (a sleeve's armhole on the torso,
-        the shoulder seam between the top rows of front and back): every border vertex of
-        a panel within ``tol`` (at rest) of the border lines of panels earlier in the order
-        (torso first, then pattern order) follows the closest point of the nearest such
-        line, so the garment stays closed there."""
-        order = sorted(range(len(self.grids)), key=lambda i: (self.grids[i].part != "torso", i))
-        name_of = [pt.name for pt in self.patterns]
-        rows, cols, vals = [], [], []
-        for pos, i in enumerate(order[1:], start=1):
-            earlier = order[:pos]
-            q = np.unique(np.concatenate(self._border_polylines(i)))
-            partner = self.patterns[i].border_partner(self.pattern_uv[q])
-            # A vertex on a seam to an earlier panel looks for that panel's border only,
-            # and farther (the armhole's middle stands a few cm off the torso's at rest).
-            groups = [(q[partner == name_of[j]], [j], _SEAM_REACH * tol) for j in earlier]
-            # A vertex on no seam (a hem, a cuff, a seam's end) joins whichever earlier
-            # border is that close; one sewn to a later panel does not (a sleeve's
-            # underarm seam lies along the torso's side at rest but is not sewn to it).
-            groups.append((q[partner == ""], earlier, tol))
-            for qq, panels, reach in groups:
-                if len(qq) == 0:
-                    continue
-                lines = [ln for j in panels for ln in self._border_polylines(j)]
-                A = np.concatenate([ln[:-1] for ln in lines])
-                B = np.concatenate([ln[1:] for ln in lines])
-                d, t = _point_segment_distance(V0[qq], V0[A], V0[B])
-                k = np.argmin(d, axis=1)
-                near = d[np.arange(len(qq)), k] < reach
-                qq, k = qq[near], k[near]
-                tk = t[np.flatnonzero(near), k]
-                rows += [qq, qq]
-                cols += [A[k], B[k]]
-                vals += [1.0 - tk, tk]
-        if not rows:
-            return None
-        r = np.concatenate(rows)
-        n = self.n_vertices
-        keep = np.setdiff1d(np.arange(n), r)
-        S = sp.csr_matrix(
-            (
-                np.concatenate(vals + [np.ones(len(keep))]),
-                (np.concatenate([r, keep]), np.concatenate(cols + [keep])),
-            ),
-            shape=(n, n),
+        """The attachment seams of the fold vertices V0 at rest
+        (:func:`usdgarment.dress.seams.attach_matrix`)."""
+        return seams.attach_matrix(
+            V0,
+            tol,
+            [g.part for g in self.grids],
+            self.patterns,
+            self._grid_shapes,
+            self.vertex_offsets,
+            self.pattern_uv,
         )
-        log.debug("attached %d border vertices to earlier panels", len(np.unique(r)))
-        return S
 
-    # ------------------------------------------------------------------ per pose
     @property
     def n_poses(self) -> int:
         return int(self.body.skinning_transforms.shape[0])
@@ -723,7 +472,7 @@ class Dressing:
         """Steps 1-2b for pose k: the control points and their reference normals (the
         rest control mesh's normals carried by each point's blended transform)."""
         M = self._transforms(k)
-        A = _blend(self._c_W, M)
+        A = skin_weights.blend(self._c_W, M)
         P = self._c_posed_rest
         L = A[:, :3]
         C = np.einsum("nj,nji->ni", P, L) + A[:, 3]
@@ -731,50 +480,25 @@ class Dressing:
         N /= np.maximum(np.sqrt(np.einsum("ij,ij->i", N, N)), 1e-12)[:, None]
         if self.limit_iterations == 0:
             return C, N
-        Linv = _inv3_rows(np.ascontiguousarray(A.reshape(-1, 12).T)).T.reshape(-1, 3, 3)
+        Linv = skin_weights.inv3_rows(np.ascontiguousarray(A.reshape(-1, 12).T))
+        Linv = Linv.T.reshape(-1, 3, 3)
         return self._limit_strain(C, L, A[:, 3], Linv), N
 
     def _limit_strain(self, C, L, t, Linv):
-        """Step 2b, strain limiting coupled with the collisions: ``limit_iterations``
-        local / global steps (projective dynamics). Local: every constraint's current
-        vector, shortened to its limit where it is longer (:meth:`_set_constraints`;
-        compressed cloth keeps its vector, so it still buckles). Global: the points
-        nearest to those vectors, pulled lightly (``_ANCHOR``) towards the skinned points
-        C, one sparse solve with a matrix factorised once. Then the push out of the body
-        (rest space through each point's own blended transform L, t; the smooth
-        :func:`_ramp` along the field gradient). A fixed number of Lipschitz maps: the
-        result is a Lipschitz function of the pose, with no threshold that switches."""
+        """Step 2b (:func:`usdgarment.dress.strain.limit_strain`), the push out of the body
+        along the field gradient at each control point's rest place."""
         if self._k_lu is None:
             self._k_lu = splu(self._k_matrix)
-        a, b, lim, inc = self._k_a, self._k_b, self._k_limit, self._k_inc
-        anchor = _ANCHOR * C
-        X = C
-        for _ in range(self.limit_iterations):
-            d = X[a] - X[b]
-            ln = np.sqrt(np.einsum("ij,ij->i", d, d))
-            r = d * np.minimum(1.0, lim / np.maximum(ln, 1e-12))[:, None]
-            X = self._k_lu.solve(inc @ r + anchor)
-            q = np.einsum("nj,nji->ni", X - t, Linv)
-            X = X + np.einsum("nj,nji->ni", self._field_push(q, self._c_grad), L)
-        return X
-
-    def _field_push(self, q, G):
-        """(n,3) rest-space displacements of rest-space points q: the smooth ramp of their
-        distance (at most about ``_PUSH_CAP``, :func:`_capped`) along the unit directions
-        G (n,3) (the field gradient at each point's rest place: fixed, so the push turns
-        continuously with the pose; the gradient at q switches across the medial axis of
-        the body, where inverse skinning takes armpit cloth with the arm raised); 0
-        outside the field's box, which reaches beyond the body by more than the ramp."""
-        lo, hi = self.field.bounds
-        out = np.zeros_like(q)
-        inb = np.flatnonzero(np.all((q > lo) & (q < hi), axis=1))
-        if len(inb) == 0:
-            return out
-        r = _capped(
-            _ramp(self.field.sample(np.take(q, inb, axis=0)), self.clearance, self._ramp_width)
+        k = strain.StrainConstraints(
+            self._k_a, self._k_b, self._k_limit, self._k_inc, self._k_matrix
         )
-        out[inb] = r[:, None] * np.take(G, inb, axis=0)
-        return out
+        return strain.limit_strain(
+            C, L, t, Linv, k, self._k_lu.solve, self.limit_iterations, self._control_push
+        )
+
+    def _control_push(self, q):
+        """Step 2b's rest-space push of the control points q (Nc, 3)."""
+        return collisions.field_push(self.field, q, self._c_grad, self.clearance, self._ramp_width)
 
     def _transforms(self, k):
         T = self.body.skinning_transforms
@@ -832,115 +556,41 @@ class Dressing:
         return V
 
     def _rest_push(self, V, L, t, Linv):
-        """Step 4: the refined vertices in rest space (each through its own blended
-        transform), pushed out along the field gradient at their rest place by the smooth
-        :func:`_ramp` of their distance (its envelope over the panel grid with
-        ``smooth_push``), then once more by the ramp of what is left, and mapped forward.
-        Returns the new V and the indices of the vertices it moved by more than
-        ``_REQUERY_CM``."""
-        c, w = self.clearance, self._ramp_width
-        q = np.einsum("nj,nji->ni", V - t, Linv)
-        lo, hi = self.field.bounds  # beyond the box (10 cm round the body) no push
-        inb = np.flatnonzero(np.all((q > lo) & (q < hi), axis=1))
-        d = self.field.sample(np.take(q, inb, axis=0))
-        near = inb[d < c + w]
-        if len(near) == 0:
-            return V, near
-        amount = np.zeros(len(V))
-        amount[near] = _capped(_ramp(d[d < c + w], c, w))
-        if self.smooth_push:
-            amount = self._smooth_amount(amount)
-        moved = np.flatnonzero(amount > 0.0)
-        G = np.take(self._v_grad, moved, axis=0)
-        qm = np.take(q, moved, axis=0) + amount[moved, None] * G
-        qm += self._field_push(qm, G)
-        D = np.zeros_like(V)
-        Lm = np.take(L, moved, axis=0)
-        D[moved] = np.einsum("nj,nji->ni", qm - np.take(q, moved, axis=0), Lm)
-        D = self._welded(D)
-        # The vertices moved far enough for their nearest posed body vertex (step 5's
-        # screen) to be asked again; the others keep the one found before the move.
-        far = np.flatnonzero(np.einsum("ij,ij->i", D, D) > _REQUERY_CM**2)
-        return V + D, far
+        """Step 4 (:func:`usdgarment.dress.collisions.rest_push`): the new V and the
+        vertices it moved far enough for step 5 to ask the k-d tree again."""
+        return collisions.rest_push(
+            V,
+            L,
+            t,
+            Linv,
+            self.field,
+            self._v_grad,
+            self.clearance,
+            self._ramp_width,
+            smooth=self._smooth_amount if self.smooth_push else None,
+            weld=self._welded,
+        )
 
     def _welded(self, D):
-        """Displacements D (n,3) as the seams carry them: a welded or attached vertex
-        moves as the vertices it follows, so the garment stays closed. What that leaves
-        an attached vertex short of its own push (an armhole vertex on the chord between
-        two torso vertices can be inside where they are not) is handed to the vertices it
-        follows, in proportion to its weights on them and scaled by 1 / sum(w^2) so that
-        it gets all of it back (0 where its own push is 0: the result stays a continuous
-        function of D)."""
-        if self._weld is None:
-            return D
-        W = self._weld @ D
-        n = np.sqrt(np.einsum("ij,ij->i", D, D))
-        rows = np.flatnonzero((n > 0.0) & self._attached)
-        if len(rows) == 0:
-            return W
-        u = D[rows] / n[rows, None]
-        short = np.maximum(n[rows] - np.einsum("ij,ij->i", W[rows], u), 0.0)
-        if not short.any():
-            return W
-        R = np.zeros_like(D)
-        # Scaled by 1 / sum(w^2) of the vertex's weights: through them it gets all of it.
-        R[rows] = (short / self._attach_w2[rows])[:, None] * u
-        return self._weld @ (D + self._weld.T @ R)
+        """Displacements D (NV, 3) as the seams carry them
+        (:func:`usdgarment.dress.seams.welded`)."""
+        return seams.welded(D, self._weld, self._attached, self._attach_w2)
 
     def _smooth_amount(self, amount):
-        """The smooth envelope over each panel's grid of a push-out amount per vertex: the
-        3 x 3 maximum, then the 5 x 5 mean, never below the amount itself (both filters
-        are Lipschitz in their input: no switch)."""
-        out = amount.copy()
-        for i, m in enumerate(self.meshes):
-            s = slice(self.vertex_offsets[i], self.vertex_offsets[i + 1])
-            G = amount[s].reshape(m.grid_shape)
-            rows, cols = np.flatnonzero(G.any(axis=1)), np.flatnonzero(G.any(axis=0))
-            if len(rows) == 0:
-                continue
-            r0, r1 = max(rows[0] - 4, 0), min(rows[-1] + 5, G.shape[0])
-            c0, c1 = max(cols[0] - 4, 0), min(cols[-1] + 5, G.shape[1])
-            g = G[r0:r1, c0:c1]
-            env = ndimage.uniform_filter(ndimage.maximum_filter(g, size=3), 5, mode="nearest")
-            H = G.copy()
-            H[r0:r1, c0:c1] = np.maximum(env, g)
-            out[s] = H.ravel()
-        return out
+        """A push-out amount per vertex, smoothed over each panel's grid
+        (:func:`usdgarment.dress.collisions.smooth_amount`)."""
+        return collisions.smooth_amount(amount, self._grid_shapes, self.vertex_offsets)
 
     def _vertex_frames(self, M):
         """Each refined vertex's blended skinning transform: linear part, translation and
         the linear part's inverse (step 4)."""
-        A = _blend(self._v_W, M)
-        Linv = _inv3_rows(np.ascontiguousarray(A.reshape(-1, 12).T))
+        A = skin_weights.blend(self._v_W, M)
+        Linv = skin_weights.inv3_rows(np.ascontiguousarray(A.reshape(-1, 12).T))
         return A[:, :3], A[:, 3], Linv.T.reshape(-1, 3, 3)
 
     def _exact_pass(self, V, k):
-        """Optional global check (``exact_pass``): every vertex inside the posed body mesh
-        by libigl's fast winding number goes to its closest body point (AABB tree) plus
-        the clearance; up to three rounds, on the vertices just moved. Right for any
-        closed meshes, unions of overlapping ones included, at about 60 ms per pose for
-        the shirt (two trees built per pose)."""
-        import igl
-
-        B = np.ascontiguousarray(self.body.posed_points[k], dtype=np.float64)
-        F = np.ascontiguousarray(self.body.faces, dtype=np.int64)
-        tree = None
-        idx = np.arange(len(V))
-        for _ in range(3):
-            P = np.ascontiguousarray(V[idx])
-            inside = np.flatnonzero(igl.fast_winding_number(B, F, P) >= 0.5)
-            if len(inside) == 0:
-                break
-            if tree is None:
-                tree = igl.AABB()
-                tree.init(B, F)
-            _, _, C = tree.squared_distance(B, F, np.ascontiguousarray(P[inside]))
-            i = idx[inside]
-            out = C - V[i]
-            out /= np.maximum(np.linalg.norm(out, axis=1, keepdims=True), 1e-12)
-            V[i] = C + self.clearance * out
-            idx = i
-        return V
+        """Step 6 on pose k's posed body (:func:`usdgarment.dress.collisions.exact_pass`)."""
+        return collisions.exact_pass(V, self.body.posed_points[k], self.body.faces, self.clearance)
 
     def _screen_query(self, tree, V):
         """The nearest posed body vertex of every vertex of V within step 5's reach, once
@@ -949,41 +599,20 @@ class Dressing:
         return self._surface.nearest(V, 1, self._posed_reach)
 
     def _posed_pass(self, V, k, dist, j):
-        """Step 5 (see the module docstring) on pose k's posed body (its geometry and k-d
-        tree set), with the (n,1) distances to and indices of the nearest posed body
-        vertex of every vertex of V (:meth:`_screen_query`). Returns the moved V and
-        whether the posed body was seen intersecting itself near the garment."""
-        S = self._posed_surface(k)
-        B, Nv = S.points, S.vertex_normals
-        j1 = np.minimum(j[:, 0], len(B) - 1)
-        s = np.einsum("ij,ij->i", V - np.take(B, j1, axis=0), np.take(Nv, j1, axis=0))
-        idx = np.flatnonzero(np.isfinite(dist[:, 0]) & (s < self._posed_screen))
-        # The two nearest vertices of the screened ones.
-        nearest = S.nearest(V[idx], 2, self._posed_reach)[1]
-        overlaps = False
-        c, w = self.clearance, self._ramp_width
-        for _ in range(_POSED_ROUNDS):
-            if len(idx) == 0:
-                break
-            d, _, N = S.signed_distance(V[idx], k=2, nearest=nearest)
-            # Seen intersecting itself where the vertices are now (after the pushes).
-            overlaps = S.conflicts > 0
-            ok = np.isfinite(d)
-            push = np.zeros(len(idx))
-            push[ok] = _capped(_ramp(d[ok], c, w))
-            act = push > 0.0
-            if not act.any():
-                break
-            # The smooth ramp along the pseudonormal: no snap to the closest point.
-            D = np.zeros_like(V)
-            D[idx[act]] = push[act, None] * N[act]
-            D = self._welded(D)
-            V += D
-            # Asked again: what moved by more than half a millimetre. A vertex moved less
-            # was in the ramp's tail and is now where a second push would be below 0.4 mm.
-            idx = np.flatnonzero(np.einsum("ij,ij->i", D, D) > 0.05**2)
-            nearest = None
-        return V, overlaps
+        """Step 5 on pose k's posed body (its geometry and k-d tree set), with the (n,1)
+        distances to and indices of the nearest posed body vertex of every vertex of V
+        (:meth:`_screen_query`; :func:`usdgarment.dress.collisions.posed_pass`)."""
+        return collisions.posed_pass(
+            V,
+            self._posed_surface(k),
+            dist,
+            j,
+            screen=self._posed_screen,
+            reach=self._posed_reach,
+            clearance=self.clearance,
+            width=self._ramp_width,
+            weld=self._welded,
+        )
 
     def _posed_surface(self, k):
         """The posed body of pose k (points, normals), kept for the last pose; its k-d tree

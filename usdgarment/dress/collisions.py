@@ -1,0 +1,263 @@
+"""Collisions of the posed fold mesh with the body (steps 4-6 of
+:class:`usdgarment.dress.Dressing`; Sec. 6.2 leaves the collision response open).
+
+Every response is built from one smooth ramp of the signed distance d (:func:`ramp`:
+``clearance - d`` deep inside, 0 beyond ``clearance + width``, a quadratic between, so it
+is C1 and 1-Lipschitz in d and never snaps), saturated smoothly at ``PUSH_CAP``
+(:func:`capped`):
+
+- :func:`field_push`: rest-space points pushed along fixed unit directions by the ramp of
+  the rest body's distance field (step 2b's control points, step 4's second round);
+- :func:`rest_push` (step 4): the fold vertices mapped back to rest space by their own
+  blended skinning transforms, pushed along the field gradient at their rest place
+  (its envelope over the panel grid, :func:`smooth_amount`), mapped forward;
+- :func:`posed_pass` (step 5): the vertices near the posed body, pushed along the
+  pseudonormal of their exact local signed distance (``PosedSurface``), a few rounds;
+- :func:`exact_pass` (step 6): libigl's winding number on the posed body, whatever is
+  inside to its closest surface point plus the clearance.
+
+The displacements of steps 4 and 5 go through the caller's ``weld`` (the seams,
+:func:`usdgarment.dress.seams.welded`) so the garment stays closed.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy import ndimage
+
+from usdgarment.body.distance_field import DistanceField
+
+__all__ = [
+    "POSED_ROUNDS",
+    "PUSH_CAP",
+    "REQUERY_CM",
+    "capped",
+    "exact_pass",
+    "field_push",
+    "posed_pass",
+    "ramp",
+    "rest_push",
+    "smooth_amount",
+]
+
+# cm: the rest-space push-outs of steps 2b and 4 saturate smoothly at about this depth
+# (deeper "inside" in rest space is mostly inverse skinning's error; step 5 checks the
+# posed body itself).
+PUSH_CAP = 1.5
+POSED_ROUNDS = 4  # step 5's rounds, each on what the last one moved
+REQUERY_CM = 0.5  # step 4 moves beyond which step 5's screen asks the k-d tree again
+
+Weld = Callable[[NDArray[np.float64]], NDArray[np.float64]]
+
+
+def capped(x: NDArray) -> NDArray[np.float64]:
+    """``PUSH_CAP tanh(x / PUSH_CAP)``: x for small pushes, at most the cap for deep ones
+    (smooth, 1-Lipschitz).
+
+    Example: ``capped(np.array([0.01]))`` is about 0.01; ``capped(np.array([9.0]))`` < 1.5.
+    """
+    return PUSH_CAP * np.tanh(x / PUSH_CAP)
+
+
+def ramp(d: NDArray, clearance: float, width: float) -> NDArray[np.float64]:
+    """Push-out amount (cm) for a signed distance d (cm): ``clearance - d`` below
+    ``clearance - width``, 0 above ``clearance + width``, a quadratic between (C1,
+    1-Lipschitz in d, and d + ramp(d) >= clearance - width / 4 wherever it acts).
+
+    Example: ``ramp(np.array([-1.0, 0.2, 1.0]), 0.2, 0.1)`` is ``[1.2, 0.025, 0]``.
+    """
+    x = clearance + width - d
+    return np.where(x >= 2.0 * width, x - width, np.where(x > 0.0, x * x / (4.0 * width), 0.0))
+
+
+def field_push(
+    field: DistanceField,
+    q: NDArray[np.float64],
+    G: NDArray[np.float64],
+    clearance: float,
+    width: float,
+) -> NDArray[np.float64]:
+    """(n, 3) rest-space displacements of rest-space points q (n, 3) cm: the capped ramp
+    of their field distance along the unit directions G (n, 3) (the field gradient at
+    each point's rest place: fixed, so the push turns continuously with the pose; the
+    gradient at q switches across the medial axis of the body, where inverse skinning
+    takes armpit cloth with the arm raised); 0 outside the field's box, which reaches
+    beyond the body by more than the ramp."""
+    lo, hi = field.bounds
+    out = np.zeros_like(q)
+    inb = np.flatnonzero(np.all((q > lo) & (q < hi), axis=1))
+    if len(inb) == 0:
+        return out
+    r = capped(ramp(field.sample(np.take(q, inb, axis=0)), clearance, width))
+    out[inb] = r[:, None] * np.take(G, inb, axis=0)
+    return out
+
+
+def smooth_amount(
+    amount: NDArray[np.float64],
+    grid_shapes: Sequence[tuple[int, int]],
+    vertex_offsets: NDArray[np.int64],
+) -> NDArray[np.float64]:
+    """The smooth envelope over each panel's (NR, NC) vertex grid of a push-out amount
+    per vertex (n,): the 3 x 3 maximum, then the 5 x 5 mean, never below the amount
+    itself (both filters are Lipschitz in their input: no switch)."""
+    out = amount.copy()
+    for i, shape in enumerate(grid_shapes):
+        s = slice(vertex_offsets[i], vertex_offsets[i + 1])
+        G = amount[s].reshape(shape)
+        rows, cols = np.flatnonzero(G.any(axis=1)), np.flatnonzero(G.any(axis=0))
+        if len(rows) == 0:
+            continue
+        r0, r1 = max(rows[0] - 4, 0), min(rows[-1] + 5, G.shape[0])
+        c0, c1 = max(cols[0] - 4, 0), min(cols[-1] + 5, G.shape[1])
+        g = G[r0:r1, c0:c1]
+        env = ndimage.uniform_filter(ndimage.maximum_filter(g, size=3), 5, mode="nearest")
+        H = G.copy()
+        H[r0:r1, c0:c1] = np.maximum(env, g)
+        out[s] = H.ravel()
+    return out
+
+
+def rest_push(
+    V: NDArray[np.float64],
+    L: NDArray[np.float64],
+    t: NDArray[np.float64],
+    Linv: NDArray[np.float64],
+    field: DistanceField,
+    grad: NDArray[np.float64],
+    clearance: float,
+    width: float,
+    *,
+    smooth: Callable[[NDArray], NDArray] | None,
+    weld: Weld,
+) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
+    """Step 4: the fold vertices V (n, 3) cm in rest space (each through its own blended
+    transform: ``p @ L + t``, Linv the inverse of L), pushed out along the field gradient
+    at their rest place ``grad`` (n, 3) by the capped :func:`ramp` of their distance
+    (``smooth``: its envelope over the panel grid, :func:`smooth_amount`), then once more
+    by the ramp of what is left (:func:`field_push`), and mapped forward through ``weld``.
+
+    Returns
+    -------
+    The new V, and the indices of the vertices it moved by more than ``REQUERY_CM``.
+    """
+    q = np.einsum("nj,nji->ni", V - t, Linv)
+    lo, hi = field.bounds  # beyond the box (10 cm round the body) no push
+    inb = np.flatnonzero(np.all((q > lo) & (q < hi), axis=1))
+    d = field.sample(np.take(q, inb, axis=0))
+    near = inb[d < clearance + width]
+    if len(near) == 0:
+        return V, near
+    amount = np.zeros(len(V))
+    amount[near] = capped(ramp(d[d < clearance + width], clearance, width))
+    if smooth is not None:
+        amount = smooth(amount)
+    moved = np.flatnonzero(amount > 0.0)
+    G = np.take(grad, moved, axis=0)
+    qm = np.take(q, moved, axis=0) + amount[moved, None] * G
+    qm += field_push(field, qm, G, clearance, width)
+    D = np.zeros_like(V)
+    Lm = np.take(L, moved, axis=0)
+    D[moved] = np.einsum("nj,nji->ni", qm - np.take(q, moved, axis=0), Lm)
+    D = weld(D)
+    # The vertices moved far enough for their nearest posed body vertex (step 5's
+    # screen) to be asked again; the others keep the one found before the move.
+    far = np.flatnonzero(np.einsum("ij,ij->i", D, D) > REQUERY_CM**2)
+    return V + D, far
+
+
+def posed_pass(
+    V: NDArray[np.float64],
+    surface,
+    dist: NDArray[np.float64],
+    j: NDArray[np.int64],
+    *,
+    screen: float,
+    reach: float,
+    clearance: float,
+    width: float,
+    weld: Weld,
+) -> tuple[NDArray[np.float64], bool]:
+    """Step 5 on the posed body ``surface`` (a ``PosedSurface`` with this pose's geometry
+    and k-d tree set).
+
+    Parameters
+    ----------
+    V : (n, 3) fold vertices, cm (moved in place and returned).
+    dist, j : (n, 1) distance to and index of every vertex's nearest posed body vertex
+        within ``reach`` cm (inf / out of range beyond).
+    screen : cm; the vertices less than this above their nearest body vertex's tangent
+        plane are the ones asked (the ramp acts below ``clearance + width``).
+
+    Returns
+    -------
+    The moved V, and whether the posed body was seen intersecting itself near the
+    garment (the two one-rings disagreeing on the sign where the vertices end up).
+    """
+    S = surface
+    B, Nv = S.points, S.vertex_normals
+    j1 = np.minimum(j[:, 0], len(B) - 1)
+    s = np.einsum("ij,ij->i", V - np.take(B, j1, axis=0), np.take(Nv, j1, axis=0))
+    idx = np.flatnonzero(np.isfinite(dist[:, 0]) & (s < screen))
+    # The two nearest vertices of the screened ones.
+    nearest = S.nearest(V[idx], 2, reach)[1]
+    overlaps = False
+    for _ in range(POSED_ROUNDS):
+        if len(idx) == 0:
+            break
+        d, _, N = S.signed_distance(V[idx], k=2, nearest=nearest)
+        # Seen intersecting itself where the vertices are now (after the pushes).
+        overlaps = S.conflicts > 0
+        ok = np.isfinite(d)
+        push = np.zeros(len(idx))
+        push[ok] = capped(ramp(d[ok], clearance, width))
+        act = push > 0.0
+        if not act.any():
+            break
+        # The smooth ramp along the pseudonormal: no snap to the closest point.
+        D = np.zeros_like(V)
+        D[idx[act]] = push[act, None] * N[act]
+        D = weld(D)
+        V += D
+        # Asked again: what moved by more than half a millimetre. A vertex moved less
+        # was in the ramp's tail and is now where a second push would be below 0.4 mm.
+        idx = np.flatnonzero(np.einsum("ij,ij->i", D, D) > 0.05**2)
+        nearest = None
+    return V, overlaps
+
+
+def exact_pass(
+    V: NDArray[np.float64],
+    B: NDArray[np.float64],
+    F: NDArray[np.int64],
+    clearance: float,
+) -> NDArray[np.float64]:
+    """Step 6: every vertex of V (n, 3) cm inside the posed body mesh (B (m, 3) cm, F
+    (f, 3)) by libigl's fast winding number goes to its closest body point (AABB tree)
+    plus the clearance; up to three rounds, on the vertices just moved. Right for any
+    closed meshes, unions of overlapping ones included (two trees built per call).
+    V is moved in place and returned."""
+    import igl
+
+    B = np.ascontiguousarray(B, dtype=np.float64)
+    F = np.ascontiguousarray(F, dtype=np.int64)
+    tree = None
+    idx = np.arange(len(V))
+    for _ in range(3):
+        P = np.ascontiguousarray(V[idx])
+        inside = np.flatnonzero(igl.fast_winding_number(B, F, P) >= 0.5)
+        if len(inside) == 0:
+            break
+        if tree is None:
+            tree = igl.AABB()
+            tree.init(B, F)
+        _, _, C = tree.squared_distance(B, F, np.ascontiguousarray(P[inside]))
+        i = idx[inside]
+        out = C - V[i]
+        out /= np.maximum(np.linalg.norm(out, axis=1, keepdims=True), 1e-12)
+        V[i] = C + clearance * out
+        idx = i
+    return V
