@@ -163,15 +163,17 @@ def attach_matrix(
 ) -> sp.csr_matrix | None:
     """Seams that are not two matching border columns (a sleeve's armhole on the torso,
     the shoulder seam between the top rows of front and back): every border vertex of a
-    panel within ``tol`` (at rest) of the border lines of panels earlier in
-    :func:`torso_first` order follows the closest point of the nearest such line, so the
-    garment stays closed there.
+    panel sewn to a panel earlier in :func:`torso_first` order, or on no seam but within
+    ``tol`` on the pattern of such a seam's end, follows the closest point of that
+    panel's border lines if it lies within reach of them at rest, so the garment stays
+    closed there. A free border elsewhere (a hem, a cuff) is never attached.
 
     Parameters
     ----------
     V0 : (n, 3) fold vertices at rest, cm.
-    tol : cm; a vertex on a seam to an earlier panel (``Pattern.border_partner``) looks
-        ``SEAM_REACH`` times as far.
+    tol : cm; the reach at rest of a vertex on no seam (and its distance on the pattern
+        to the seam's end); a vertex on a seam to an earlier panel
+        (``Pattern.border_partner``) looks ``SEAM_REACH`` times as far.
     parts : per panel, its body part's name; patterns : per panel, its ``Pattern``.
     grid_shapes, vertex_offsets : as in :func:`weld_matrix`.
     pattern_uv : (n, 2) pattern coordinates of the fold vertices, cm.
@@ -196,10 +198,21 @@ def attach_matrix(
         # A vertex on a seam to an earlier panel looks for that panel's border only,
         # and farther (the armhole's middle stands a few cm off the torso's at rest).
         groups = [(q[partner == name_of[j]], [j], SEAM_REACH * tol) for j in earlier]
-        # A vertex on no seam (a hem, a cuff, a seam's end) joins whichever earlier
-        # border is that close; one sewn to a later panel does not (a sleeve's
-        # underarm seam lies along the torso's side at rest but is not sewn to it).
-        groups.append((q[partner == ""], earlier, tol))
+        # A vertex on no seam joins an earlier panel's border that close only at the end
+        # of a seam to that panel (within ``tol`` of it on the pattern, where the seam's
+        # last stitch is). Elsewhere a free border (a hem, a cuff) stays free even where
+        # it lies along an earlier border at rest: a short sleeve's cuff hangs against
+        # the torso's side, and sewn there it would stay there as the arm rises (a
+        # blade of cloth from the armpit down the side). One sewn to a later panel does
+        # not join either (a sleeve's underarm seam along the torso's side).
+        uv_q = pattern_uv[q]
+        free = np.flatnonzero(partner == "")
+        for j in earlier:
+            sewn = np.flatnonzero(partner == name_of[j])
+            if len(free) == 0 or len(sewn) == 0:
+                continue
+            gap = np.linalg.norm(uv_q[free][:, None] - uv_q[sewn][None], axis=2).min(axis=1)
+            groups.append((q[free[gap < tol]], [j], tol))
         for qq, panels, reach in groups:
             if len(qq) == 0:
                 continue
@@ -218,14 +231,14 @@ def attach_matrix(
         return None
     r = np.concatenate(rows)
     n = len(V0)
-    keep = np.setdiff1d(np.arange(n), r)
-    S = sp.csr_matrix(
-        (
-            np.concatenate(vals + [np.ones(len(keep))]),
-            (np.concatenate([r, keep]), np.concatenate(cols + [keep])),
-        ),
-        shape=(n, n),
-    )
+    # A free vertex at the ends of seams to two earlier panels (where a sleeve's armhole
+    # meets the torso's side and shoulder seams) follows the mean of its two lines.
+    A = sp.csr_matrix((np.concatenate(vals), (r, np.concatenate(cols))), shape=(n, n))
+    total = np.asarray(A.sum(axis=1)).ravel()
+    held = total > 0.0
+    A = sp.diags(np.where(held, 1.0 / np.where(held, total, 1.0), 0.0)) @ A
+    keep = np.flatnonzero(~held)
+    S = (A + sp.csr_matrix((np.ones(len(keep)), (keep, keep)), shape=(n, n))).tocsr()
     log.debug("attached %d border vertices to earlier panels", len(np.unique(r)))
     return S
 
