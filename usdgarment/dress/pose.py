@@ -45,8 +45,11 @@ welds and attachments that keep the garment closed) and
 3. *Folds.* Every panel's buckling mesh is evaluated on its posed control points, with
    the rest control normals carried by the skinning as reference normals (where the
    control mesh crumples its own normal flips); the refined vertices of two panels along
-   a seam (and the two legs of a tube's own seam) are averaged so the garment stays
-   closed.
+   a seam (and the two legs of a tube's own seam) are averaged, and a border vertex
+   attached to an earlier panel's border follows it, so the garment stays closed; what
+   the seams move a border by fades into the panel over one patch
+   (:func:`usdgarment.dress.seams.seam_falloff`), so a pulled armhole row does not
+   stretch one row of triangles.
 4. *Collisions of the refined vertices.* The distance field is that of the rest body.
    Rather than building a field per pose (3 s each for the mannequin at 1 cm), each
    refined vertex has skin weights (from the nearest rest body point, bound at set-up;
@@ -277,6 +280,8 @@ class Dressing:
             ]
         )
         self._weld = seams.weld_matrix(pairs, self._grid_shapes, self.vertex_offsets)
+        # What the seams move a border by fades into its panel over one patch (step 3).
+        self._falloff = seams.seam_falloff(self._grid_shapes, self.vertex_offsets, 2.0 * subdiv)
         # Control points at rest after the external forces and the rest push-out.
         shapes = [R.shape[:2] for R in rest]
         self.control_offsets = np.concatenate([[0], np.cumsum([a * b for a, b in shapes])])
@@ -441,7 +446,12 @@ class Dressing:
             out = stack.evaluate_many(grids(C, members), None if N is None else grids(N, members))
             for b, i in enumerate(members):
                 V[self.vertex_offsets[i] : self.vertex_offsets[i + 1]] = out[b]
-        return V if self._weld is None else self._weld @ V
+        if self._weld is None:
+            return V
+        # The seams' pull, spread over one patch into each panel (seams.seam_falloff), so
+        # that an armhole row pulled onto the torso's border does not stretch one row.
+        V = V + self._falloff @ (self._weld @ V - V)
+        return self._weld @ V
 
     def _border_polylines(self, i):
         """Vertex index sequences of the four border lines of mesh i's refined grid."""

@@ -13,6 +13,8 @@ Two kinds of seam join the panels' fold meshes:
 :func:`seam_operator` composes both into one sparse matrix ``S`` (n, n) with ``S @ X``
 the fold points (or displacements) as the seams carry them, and :func:`welded` applies
 it to a displacement so that an attached vertex still gets all of its own push.
+:func:`seam_falloff` spreads what the seams move a border by into its panel, so that
+the pull of a seam does not stretch a single row of triangles.
 """
 
 from __future__ import annotations
@@ -23,6 +25,7 @@ from collections.abc import Sequence
 import numpy as np
 import scipy.sparse as sp
 from numpy.typing import NDArray
+from scipy.spatial import cKDTree
 
 from usdgarment.geometry import point_segment_distance
 
@@ -30,6 +33,7 @@ __all__ = [
     "SEAM_REACH",
     "attach_matrix",
     "border_polylines",
+    "seam_falloff",
     "seam_operator",
     "seam_pairs",
     "torso_first",
@@ -299,3 +303,61 @@ def welded(
     R = np.zeros_like(D)
     R[rows] = (short / w2[rows])[:, None] * u
     return S @ (D + S.T @ R)
+
+
+def seam_falloff(
+    grid_shapes: Sequence[tuple[int, int]], vertex_offsets: NDArray[np.int64], reach: float
+) -> sp.csr_matrix:
+    """The fall-off of a seam's displacement into its panel.
+
+    Where a seam moves a panel's border (an armhole row attached to the torso's border
+    line, two welded columns averaged), moving the border vertices alone stretches the
+    first row of triangles by the whole displacement (a sleeve's cap row over a raised
+    arm). ``E @ (S @ V - V)`` gives every vertex of a panel a share of what its nearby
+    border vertices are moved by: the mean of their displacements weighted by
+    ``(1 - d / reach)^2``, scaled by ``1 - d_min / reach`` (d in refined grid steps, d_min
+    that of the nearest border vertex), so the share is the border's own at the border
+    and fades to 0 ``reach`` steps inside. Linear in the displacement: a Lipschitz map.
+
+    Parameters
+    ----------
+    grid_shapes : per panel, its refined (NR, NC) vertex grid; vertex_offsets : (P+1,)
+        start of each panel's vertices.
+    reach : grid steps (> 0); one buckling patch is ``2 subdiv`` steps.
+
+    Returns
+    -------
+    (n, n) csr matrix, n = ``vertex_offsets[-1]``; rows sum to at most 1.
+
+    Example: with ``E = seam_falloff([(3, 3)], np.array([0, 9]), 2.0)``, ``E[4]`` (the
+    centre vertex) sums to 0.5 over the eight border vertices, edge neighbours weighing
+    (1 - 1/2)^2 and corners (1 - sqrt(2)/2)^2; a border vertex's row sums to 1.
+    """
+    if not reach > 0:
+        raise ValueError(f"reach must be > 0 grid steps, got {reach!r}")
+    n = int(vertex_offsets[-1])
+    rows, cols, vals = [], [], []
+    for (NR, NC), o in zip(grid_shapes, vertex_offsets[:-1], strict=True):
+        I, J = np.divmod(np.arange(NR * NC), NC)
+        IJ = np.stack([I, J], axis=1).astype(np.float64)
+        border = np.flatnonzero((I == 0) | (I == NR - 1) | (J == 0) | (J == NC - 1))
+        # Every (vertex, border vertex) pair closer than reach, a border vertex with itself
+        # included (distance 0).
+        pairs = cKDTree(IJ).sparse_distance_matrix(
+            cKDTree(IJ[border]), reach * (1.0 - 1e-9), output_type="ndarray"
+        )
+        r, c, d = pairs["i"].astype(np.int64), pairs["j"].astype(np.int64), pairs["v"]
+        k = (1.0 - d / reach) ** 2
+        ksum = np.bincount(r, k, NR * NC)
+        dmin = np.full(NR * NC, np.inf)
+        np.minimum.at(dmin, r, d)
+        f = np.clip(1.0 - dmin / reach, 0.0, 1.0)
+        w = k * f[r] / np.maximum(ksum[r], 1e-300)
+        rows.append(o + r)
+        cols.append(o + border[c])
+        vals.append(w)
+    E = sp.csr_matrix(
+        (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(n, n)
+    )
+    E.sort_indices()
+    return E
