@@ -8,8 +8,8 @@ together, and a border node held by an earlier panel's border no farther from it
 rest. Per pose :func:`limit_strain` runs a few local / global steps (projective dynamics):
 each stretched constraint's vector shortened to its limit (compressed ones keep theirs,
 so compressed cloth still buckles), then one sparse solve, factorised once, for the
-nearest points, lightly pulled (``ANCHOR``) towards the skinned ones, then the caller's
-push out of the body.
+nearest points, lightly pulled (``ANCHOR``) towards the skinned ones; the caller's push
+out of the body follows the last ``PUSH_STEPS`` of them.
 """
 
 from __future__ import annotations
@@ -23,11 +23,18 @@ from numpy.typing import NDArray
 
 from usdgarment.dress.seams import SEAM_REACH, torso_first
 
-__all__ = ["ANCHOR", "StrainConstraints", "limit_strain", "strain_constraints"]
+__all__ = ["ANCHOR", "PUSH_STEPS", "StrainConstraints", "limit_strain", "strain_constraints"]
 
-# Weight of the pull towards the skinned control points against one constraint (small:
-# where skinning would stretch the cloth, the cloth slides instead).
-ANCHOR = 0.002
+# Weight of the pull towards the skinned control points against one constraint. Small:
+# where skinning would stretch the cloth, the cloth slides instead. The pull of a whole
+# sleeve (hundreds of points) is held by the few constraints across its armhole, so
+# each of those is stretched by about ANCHOR times the sleeve's points times how far
+# they slid: 0.002 left the raised sleeves' armhole threads at 2-4 times their length.
+ANCHOR = 0.0002
+# The push out of the body follows only the last PUSH_STEPS local / global steps: an
+# earlier push, along the field gradient at each point's rest place, undoes the sliding
+# that the next steps would make (the raised sleeves' cloth ended 1.43 times its area).
+PUSH_STEPS = 2
 
 
 class StrainConstraints(NamedTuple):
@@ -152,18 +159,19 @@ def limit_strain(
 
     Local: every constraint's current vector, shortened to its limit where it is longer.
     Global: the points nearest to those vectors, pulled lightly (``ANCHOR``) towards C.
-    Then the push out of the body, in rest space through each point's own transform. A
-    fixed number of Lipschitz maps: the result is a Lipschitz function of the pose, with
-    no threshold that switches.
+    After each of the last ``PUSH_STEPS`` steps, the push out of the body, in rest space
+    through each point's own transform. A fixed number of Lipschitz maps: the result is
+    a Lipschitz function of the pose, with no threshold that switches.
     """
     a, b, lim, inc = constraints.a, constraints.b, constraints.limit, constraints.inc
     anchor = ANCHOR * C
     X = C
-    for _ in range(iterations):
+    for step in range(iterations):
         d = X[a] - X[b]
         ln = np.sqrt(np.einsum("ij,ij->i", d, d))
         r = d * np.minimum(1.0, lim / np.maximum(ln, 1e-12))[:, None]
         X = solve(inc @ r + anchor)
-        q = np.einsum("nj,nji->ni", X - t, Linv)
-        X = X + np.einsum("nj,nji->ni", push(q), L)
+        if step >= iterations - PUSH_STEPS:
+            q = np.einsum("nj,nji->ni", X - t, Linv)
+            X = X + np.einsum("nj,nji->ni", push(q), L)
     return X
