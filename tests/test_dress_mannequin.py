@@ -241,19 +241,21 @@ def test_elbow_bend_buckles_the_sleeve_over_several_rows(shirt, shirt_made):
     np.testing.assert_allclose(dr.pose(0), plain.pose(0), atol=1e-4)
 
 
-# Per bundled example: (lowest, highest) panel area / pattern area and the longest fold
-# edge over its pattern length reached in any pose of the rig, with margin: regression
-# bounds of what the posing reaches today (docs/dress/README.md), not the goals of 0.95-1.05
-# and 1.1 it is meant to reach. At rest every panel is within 5 % of its pattern's area.
+# Per bundled example: (lowest, highest) panel area / pattern area, the longest fold
+# edge over its pattern length and the share of "blades" (fold triangles whose longest
+# edge is above 3 times its pattern length) reached in any pose of the rig, with margin:
+# regression bounds of what the posing reaches today (docs/dress/README.md), not the
+# goals of 0.95-1.05, 1.1 and no blade it is meant to reach. At rest every panel is
+# within 5 % of its pattern's area.
 _THREADS = {
-    "shirt": (0.95, 1.7, 75.0),
-    "longsleeve": (0.95, 1.4, 48.0),
-    "skirt": (0.92, 1.12, 10.0),
-    "skirt_nodarts": (0.92, 1.13, 7.0),
-    "miniskirt": (0.85, 1.12, 7.0),
-    "pantleg": (0.95, 1.1, 13.0),
-    "trouserleg": (0.95, 1.12, 13.5),
-    "bra": (0.95, 1.06, 9.0),
+    "shirt": (0.95, 1.33, 26.0, 0.021),
+    "longsleeve": (0.95, 1.24, 52.0, 0.011),
+    "skirt": (0.91, 1.09, 7.5, 0.007),
+    "skirt_nodarts": (0.91, 1.09, 7.0, 0.002),
+    "miniskirt": (0.86, 1.09, 7.0, 0.003),
+    "pantleg": (0.95, 1.08, 12.5, 0.009),
+    "trouserleg": (0.95, 1.10, 13.0, 0.005),
+    "bra": (0.95, 1.05, 8.5, 0.004),
 }
 
 
@@ -262,7 +264,7 @@ _THREADS = {
 def test_cloth_keeps_its_threads_in_every_pose(name):
     """Every panel's fold-mesh area over its pattern area within 0.95-1.05 at rest and
     within the example's bounds in every pose; no fold edge longer than the example's
-    bound times its pattern length."""
+    bound times its pattern length, and no more blades than its share."""
     from usdgarment.dress import shot_metrics as sm
     from usdgarment.pipeline import run
     from usdgarment.products import dressing_of, patterns_of
@@ -273,12 +275,13 @@ def test_cloth_keeps_its_threads_in_every_pose(name):
     result = run(path)
     patterns, _ = patterns_of(result)
     dr = dressing_of(result, patterns, None)
-    lo, hi, edge = _THREADS[name]
+    lo, hi, edge, blades = _THREADS[name]
     for k, pose in enumerate(result.body.pose_names):
         V = dr.pose(k)
         a = sm.area_ratios(V, dr.faces, dr.pattern_uv, dr.panel_of_face)
-        e = sm.edge_ratios(V, dr.faces, dr.pattern_uv).max()
+        e = sm.edge_ratios(V, dr.faces, dr.pattern_uv).max(axis=1)
         if pose == "rest":
             assert np.all(np.abs(a - 1.0) < 0.05), (pose, a)
         assert lo <= a.min() and a.max() <= hi, (pose, a)
-        assert e <= edge, (pose, e)
+        assert e.max() <= edge, (pose, e.max())
+        assert np.mean(e > 3.0) <= blades, (pose, np.mean(e > 3.0))
