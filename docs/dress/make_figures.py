@@ -71,9 +71,19 @@ def all_poses(dr, body, path):
     save_png(path, np.concatenate(rows, axis=0))
 
 
+def raised(dr, body, path):
+    """The shirt's upper body in rest, arms_raised, t_pose and walk_0, front (top row) and
+    side (bottom row): where the sleeves must sit round the arms."""
+    box = np.array([[-75.0, 80.0, -45.0], [75.0, 190.0, 45.0]])
+    poses = ["rest", "arms_raised", "t_pose", "walk_0"]
+    rows = [_strip(dr, body, poses, box, size=(360, 300), view=v) for v in ("front", "side")]
+    save_png(path, np.concatenate(rows, axis=0))
+
+
 def main():
     body, dr, make = _dress("shirt")
     all_poses(dr, body, HERE / "shirt_all_poses.png")
+    raised(dr, body, HERE / "shirt_raised.png")
     whole = np.array([[-60.0, 60.0, -30.0], [60.0, 170.0, 40.0]])
     save_png(
         HERE / "shirt_poses.png",
