@@ -248,13 +248,13 @@ def test_elbow_bend_buckles_the_sleeve_over_several_rows(shirt, shirt_made):
 # goals of 0.95-1.05, 1.1 and no blade it is meant to reach. At rest every panel is
 # within 5 % of its pattern's area.
 _THREADS = {
-    "shirt": (0.95, 1.33, 26.0, 0.021),
-    "longsleeve": (0.95, 1.24, 52.0, 0.011),
-    "skirt": (0.91, 1.09, 7.5, 0.007),
-    "skirt_nodarts": (0.91, 1.09, 7.0, 0.002),
-    "miniskirt": (0.86, 1.09, 7.0, 0.003),
-    "pantleg": (0.95, 1.08, 12.5, 0.009),
-    "trouserleg": (0.95, 1.10, 13.0, 0.005),
+    "shirt": (0.94, 1.30, 28.0, 0.020),
+    "longsleeve": (0.94, 1.21, 42.0, 0.011),
+    "skirt": (0.91, 1.08, 7.5, 0.007),
+    "skirt_nodarts": (0.91, 1.08, 7.0, 0.002),
+    "miniskirt": (0.84, 1.08, 7.0, 0.003),
+    "pantleg": (0.95, 1.04, 12.5, 0.009),
+    "trouserleg": (0.95, 1.04, 13.0, 0.005),
     "bra": (0.95, 1.05, 8.5, 0.004),
 }
 

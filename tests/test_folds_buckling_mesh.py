@@ -346,3 +346,33 @@ def test_keep_area_caps_twist_folds_by_the_area_a_patch_lost():
     beta = np.abs(capped.evaluate_modes(squeezed).beta)
     assert beta.max() > 0.05
     assert np.all(beta <= np.abs(free.evaluate_modes(squeezed).beta) + 1e-12)
+
+
+def test_keep_area_gives_patches_about_the_cloth_of_their_pattern():
+    """Compressed to 0.7 along the axis and crumpled, the folds of a plane (diamonds,
+    twist, step 6's gain together) give patches up to 1.3-1.5 times the area they have on
+    the pattern; with ``keep_area`` the folds are shallower and the area above the
+    pattern's is at most half as much (the scale is per patch, blended
+    between patches as the modes' coefficients are, so it is not exact)."""
+    R = _plane(nr=9, nc=9, dx=1.0, dy=1.0)
+    free, capped = BucklingMesh(R, subdiv=3), BucklingMesh(R, subdiv=3, keep_area=True)
+    pr, pc = free.n_patches
+    centre = free.patch_coords[free.faces].mean(axis=1).astype(int)
+    patch = centre[:, 1] * pc + centre[:, 0]
+
+    def per_patch(V):
+        a, b, c = V[free.faces[:, 0]], V[free.faces[:, 1]], V[free.faces[:, 2]]
+        area = 0.5 * np.linalg.norm(np.cross(b - a, c - a), axis=1)
+        return np.bincount(patch, area, pr * pc)
+
+    A0 = per_patch(np.c_[free.uv, np.zeros(len(free.uv))])
+    for seed in range(3):
+        P = _posed(R, np.random.default_rng(seed), scale=0.25)
+        loose, modes = free.evaluate_modes(P), capped.evaluate_modes(P)
+        A_free, A_cap = per_patch(loose.V), per_patch(modes.V)
+        assert np.max(A_free / A0) > 1.2
+        assert np.maximum(A_cap - A0, 0).sum() < 0.5 * np.maximum(A_free - A0, 0).sum()
+        assert abs(A_cap.sum() / A0.sum() - 1) < abs(A_free.sum() / A0.sum() - 1)
+        fold = np.linalg.norm(modes.V - modes.P_s, axis=1)
+        assert fold.max() > 0.1  # compressed: it still folds
+        assert fold.max() <= np.linalg.norm(loose.V - loose.P_s, axis=1).max()

@@ -114,6 +114,16 @@ def _cross(a: NDArray, b: NDArray) -> NDArray:
     return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
 
 
+def _tri_cross(X: NDArray, F: NDArray) -> NDArray:
+    """(b - a) x (c - a) of the triangles F (m, 3) of the points X (..., n, 3) or (n, 2)
+    (the scalar z-component for 2D points)."""
+    a, b, c = X[..., F[:, 0], :], X[..., F[:, 1], :], X[..., F[:, 2], :]
+    u, v = b - a, c - a
+    if X.shape[-1] == 2:
+        return u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]
+    return _cross(u, v)
+
+
 def _central(X: NDArray, axis: int, periodic: bool) -> NDArray:
     """X[i + 1] - X[i - 1] over ``axis``, wrapped or one-sided at the ends (the same
     numbers as indexing with clamped or wrapped neighbours, without the gathers)."""
@@ -189,7 +199,9 @@ class BucklingMesh:
         area it lost: the length ratio across the folds is at most the patch's rest over
         current area (parallelogram of its diagonals), so a patch sheared with its threads
         kept (a raised arm's sleeve cap, area kept) does not fold into more cloth than it
-        has; compression still folds.
+        has; compression still folds. And after step 6, where a patch of the refined mesh
+        holds more area than it has on the pattern (``rest_uv``; on the rest spline for
+        a tube), its folds are made shallower, to about that area.
 
     Attributes
     ----------
@@ -358,6 +370,18 @@ class BucklingMesh:
             )
         )
         self.uv = uv.reshape(-1, 2)
+        # Each triangle's patch, and each patch's rest area: on the pattern (the cloth it
+        # has), or on the rest spline for a tube (its unwrapped pattern has no closing
+        # triangles).
+        I, J = np.divmod(np.arange(len(self.faces) // 2), ncell_u * s)
+        fp = (I // (2 * s)) * pc + (J // (2 * s)) % pc
+        # The cells split from lower-left to upper-right (_build_faces).
+        self._slash = (((J % (2 * s)) < s) == ((I % (2 * s)) < s)).reshape(NR - 1, ncell_u * s)
+        if periodic:
+            rest_area = _norm(_tri_cross(Ps0.reshape(-1, 3), self.faces)) / 2.0
+        else:
+            rest_area = np.abs(_tri_cross(self.uv, self.faces)) / 2.0
+        self._A0p = np.bincount(np.concatenate([fp, fp]), rest_area, pr * pc)
         log.debug(
             "buckling mesh: %d x %d control nodes, %d x %d patches, %d vertices",
             nr,
@@ -724,7 +748,48 @@ class BucklingMesh:
         Dt = beta[..., None] * Ns
         Vout = Psf + alpha[..., None] * (Pd - Psf) + Dt  # step 5
         Vout = self._smooth_keep_length(Vout.reshape(*lead, NR, NC, 3))  # step 6
-        return BucklingModes(Vout.reshape(*lead, NR * NC, 3), Psf, Pd, Dt, Ns, alpha, beta, P)
+        Vout = Vout.reshape(*lead, NR * NC, 3)
+        if self.keep_area:
+            Vout = self._cap_area(Vout, Psf)
+        return BucklingModes(Vout, Psf, Pd, Dt, Ns, alpha, beta, P)
+
+    def _patch_areas(self, X):
+        """(..., pr * pc) areas of the refined triangles of each patch of X (..., NV, 3),
+        by slices of the vertex grid (the triangles of :meth:`_build_faces`)."""
+        NR, NC = self.grid_shape
+        pr, pc = self.n_patches
+        s = self.subdiv
+        G = X.reshape(*X.shape[:-2], NR, NC, 3)
+        if self.periodic:
+            G = np.concatenate([G, G[..., :1, :]], axis=-2)
+        a, b = G[..., :-1, :-1, :], G[..., :-1, 1:, :]
+        c, d = G[..., 1:, :-1, :], G[..., 1:, 1:, :]
+        ba, ca, da = b - a, c - a, d - a
+        slashed = _norm(_cross(ba, da)) + _norm(_cross(da, ca))
+        other = _norm(_cross(ba, ca)) + _norm(_cross(d - b, c - b))
+        area = 0.5 * np.where(self._slash, slashed, other)
+        return (
+            area.reshape(*area.shape[:-2], pr, 2 * s, pc, 2 * s)
+            .sum(axis=(-3, -1))
+            .reshape(*area.shape[:-2], pr * pc)
+        )
+
+    def _cap_area(self, V, Ps):
+        """``keep_area``: folds that give a patch about the cloth it has at rest, no more.
+        Per patch, with A, A_s and A_0 the areas of the folded surface V, of the spline
+        P_s under it and at rest: where A > A_0, the folds' displacement ``V - P_s`` is
+        scaled by ``sqrt((A_0 - A_s) / (A - A_s))`` (clipped to [0, 1]; a fold's extra
+        area grows about as its amplitude squared), interpolated to the vertices as the
+        modes' coefficients are (so a patch next to an unscaled one keeps a little
+        more). Where the patch is compressed its folds stay; where they would give back
+        more than the compression took (several modes over one patch, step 6's gain)
+        they are made shallower. Continuous in V (no switch: the scale is 1 where
+        A = A_0)."""
+        A, A_s, A_0 = self._patch_areas(V), self._patch_areas(Ps), self._A0p
+        k = np.sqrt(np.clip((A_0 - A_s) / np.maximum(A - A_s, _EPS), 0.0, 1.0))
+        k = np.where(A > A_0, k, 1.0)
+        kv = self._along(self._blend, k[..., None], -2)[..., 0]
+        return Ps + kv[..., None] * (V - Ps)
 
     # Per-mesh constants of the evaluation (the rest is the topology's).
     _STACKED = (
@@ -740,6 +805,7 @@ class BucklingMesh:
         "_S0",
         "_N0",
         "_m0",
+        "_A0p",
     )
 
     def _topology(self):
