@@ -39,10 +39,10 @@ welds and attachments that keep the garment closed) and
    earlier panel stay as near it as at rest: a few local / global steps (projective
    dynamics: each stretched edge's vector shortened to its limit, compressed ones kept,
    then one sparse solve, factorised once, for the nearest points, lightly pulled towards
-   the skinned ones), the last two each followed by the push out of the body (rest space
-   through each point's own transform, the smooth ramp below along the field gradient;
-   :mod:`usdgarment.dress.strain`). Where
-   skinning would stretch the cloth, it slides; compression stays and becomes folds.
+   the skinned ones), the last three each followed by the push out of the body (rest
+   space through each point's own transform, the smooth ramp below along the field
+   gradient; :mod:`usdgarment.dress.strain`). Where skinning would stretch the cloth, it
+   slides; compression stays and becomes folds.
 3. *Folds.* Every panel's buckling mesh is evaluated on its posed control points, with
    the rest control normals carried by the skinning as reference normals (where the
    control mesh crumples its own normal flips); the refined vertices of two panels along

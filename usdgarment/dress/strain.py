@@ -33,8 +33,10 @@ __all__ = ["ANCHOR", "PUSH_STEPS", "StrainConstraints", "limit_strain", "strain_
 ANCHOR = 0.0002
 # The push out of the body follows only the last PUSH_STEPS local / global steps: an
 # earlier push, along the field gradient at each point's rest place, undoes the sliding
-# that the next steps would make (the raised sleeves' cloth ended 1.43 times its area).
-PUSH_STEPS = 2
+# that the next steps would make (the raised sleeves' cloth ended 1.43 times its area
+# with a push after each of four steps). After two steps only, a squatting skirt's hem
+# was pulled 1.7 cm into the thighs; three keep it out.
+PUSH_STEPS = 3
 
 
 class StrainConstraints(NamedTuple):
