@@ -785,7 +785,8 @@ class BucklingMesh:
         more than the compression took (several modes over one patch, step 6's gain)
         they are made shallower. Continuous in V (no switch: the scale is 1 where
         A = A_0)."""
-        A, A_s, A_0 = self._patch_areas(V), self._patch_areas(Ps), self._A0p
+        A, A_s = self._patch_areas(np.stack([V, Ps]))  # one pass for both
+        A_0 = self._A0p
         k = np.sqrt(np.clip((A_0 - A_s) / np.maximum(A - A_s, _EPS), 0.0, 1.0))
         k = np.where(A > A_0, k, 1.0)
         kv = self._along(self._blend, k[..., None], -2)[..., 0]
