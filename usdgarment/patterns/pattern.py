@@ -12,6 +12,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from usdgarment.geometry import nearest_on_polyline as _nearest_on_polyline
+from usdgarment.geometry import signed_areas
 from usdgarment.sketch.garment_mesh import GarmentMesh
 
 SEGMENT_KINDS = ("cut", "seam", "dart")
@@ -78,7 +79,7 @@ class Pattern:
     @property
     def area(self) -> float:
         """2D area of the pattern in cm^2."""
-        return float(_signed_areas(self.UV, self.F).sum())
+        return float(signed_areas(self.F, self.UV).sum())
 
     @property
     def size(self) -> NDArray[np.float64]:
@@ -154,7 +155,7 @@ def make_pattern(
             raise ValueError(f"grain must be a nonzero (2,) or (3,) direction, got {grain!r}")
         if len(g) == 2:
             g2 = g
-    total = _signed_areas(UV, F).sum()
+    total = signed_areas(F, UV).sum()
     if total == 0.0:
         raise ValueError("UV has zero area")
     mirrored = bool(total < 0.0)
@@ -204,13 +205,6 @@ def make_pattern(
     )
 
 
-def _signed_areas(UV: NDArray, F: NDArray) -> NDArray[np.float64]:
-    a, b, c = UV[F[:, 0]], UV[F[:, 1]], UV[F[:, 2]]
-    return 0.5 * (
-        (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (c[:, 0] - a[:, 0]) * (b[:, 1] - a[:, 1])
-    )
-
-
 def _loop_area(P: NDArray) -> float:
     Q = np.roll(P, -1, axis=0)
     return float(0.5 * np.sum(P[:, 0] * Q[:, 1] - Q[:, 0] * P[:, 1]))
@@ -221,7 +215,7 @@ def _jacobians(V: NDArray, F: NDArray, UV: NDArray) -> tuple[NDArray, NDArray, N
     q1, q2, q3 = V[F[:, 0]], V[F[:, 1]], V[F[:, 2]]
     s = UV[F, 0]
     t = UV[F, 1]
-    a2 = _signed_areas(UV, F)
+    a2 = signed_areas(F, UV)
     ok = np.abs(a2) > 1e-12 * max(np.abs(a2).max(), 1e-300)
     d = np.where(ok, 2.0 * a2, 1.0)[:, None]
     Ss = (
@@ -264,7 +258,7 @@ def _from_3d(V: NDArray, F: NDArray, UV: NDArray, g3: NDArray) -> NDArray[np.flo
 
 def _principal_axis(UV: NDArray, F: NDArray) -> NDArray[np.float64]:
     """Unit axis of the largest second moment of area of the 2D triangles."""
-    A = _signed_areas(UV, F)
+    A = signed_areas(F, UV)
     P = UV[F]  # (m,3,2)
     s = P.sum(axis=1)
     # Exact per-triangle integral of x x^T: A/12 (sum_i v_i v_i^T + s s^T).

@@ -7,6 +7,8 @@ distortion measures live in ``usdgarment.metrics``.
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from usdgarment.geometry import validate_faces, validate_points
+
 
 def face_stretch(V: ArrayLike, F: ArrayLike, UV: ArrayLike) -> NDArray[np.float64]:
     """L2 stretch of every triangle of the map from the 2D pattern to the 3D surface.
@@ -37,21 +39,14 @@ def face_stretch(V: ArrayLike, F: ArrayLike, UV: ArrayLike) -> NDArray[np.float6
     (m,) float64, L2 stretch per face; ``inf`` for a face with zero 2D area, and for a
     flipped face the value of its mirror image (stretch does not see orientation).
     """
-    V = np.asarray(V, dtype=np.float64)
-    UV = np.asarray(UV, dtype=np.float64)
-    F = np.asarray(F)
-    if V.ndim != 2 or V.shape[1] != 3:
-        raise ValueError(f"V must have shape (n,3), got {V.shape}")
-    if UV.shape != (len(V), 2):
+    V = validate_points(V, "V")
+    UV = validate_points(UV, "UV", dim=2)
+    if len(UV) != len(V):
         raise ValueError(f"UV must have shape ({len(V)},2), got {UV.shape}")
-    if F.ndim != 2 or F.shape[1] != 3 or not np.issubdtype(F.dtype, np.integer):
-        raise ValueError(f"F must be an (m,3) integer array, got {F.shape} {F.dtype}")
-    if len(F) and (F.min() < 0 or F.max() >= len(V)):
-        raise ValueError("F indexes vertices outside V")
-    if not (np.isfinite(V).all() and np.isfinite(UV).all()):
-        raise ValueError("V and UV must be finite")
-    if len(F) == 0:
+    F = np.asarray(F)
+    if F.shape == (0, 3) and np.issubdtype(F.dtype, np.integer):
         return np.zeros(0)
+    F = validate_faces(F, len(V))
     q1, q2, q3 = V[F[:, 0]], V[F[:, 1]], V[F[:, 2]]
     s1, s2, s3 = (UV[F[:, i], 0] for i in range(3))
     t1, t2, t3 = (UV[F[:, i], 1] for i in range(3))
