@@ -30,10 +30,6 @@ SLOW = {
 MISSING = {
     "usdgarment.approved": {"ApprovedGarment", "garment_of_input", "load_garment"},
     "usdgarment.bake": {"assemble", "bake"},
-    "usdgarment.develop.glue": {"Glue", "glue"},
-    "usdgarment.develop.local_fit": {"LocalFit", "local_fit"},
-    "usdgarment.develop.tradeoff_plot": {"plot_tradeoff"},
-    "usdgarment.develop.transform": {"Transformed", "transform_triangles"},
     "usdgarment.dress.body_parts": {"BodyPart", "body_parts"},
     "usdgarment.dress.control_mesh": {"ControlGrid", "fit_control_mesh"},
     "usdgarment.dress.penetration": {"penetration"},

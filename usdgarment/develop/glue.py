@@ -53,6 +53,22 @@ class Glue:
     F : (m,3) array_like of int, triangles of the welded garment.
     n : int, number of vertices.
     pinned : (p,) array_like of int, optional, vertices kept at given positions.
+
+    Examples
+    --------
+    Build once for a half cylinder (64 triangles) with vertex 0 pinned; a soup that is
+    the mesh's own triangles shifted by 1 cm glues back onto the mesh (Eq. 3 is
+    translation invariant and the pin holds the piece), the pin bit for bit.
+
+    >>> import numpy as np
+    >>> t, y = np.meshgrid(np.linspace(0, np.pi, 9), np.linspace(0, 8, 5), indexing="ij")
+    >>> V = np.c_[5 * np.cos(t.ravel()), y.ravel(), 5 * np.sin(t.ravel())]
+    >>> a = (np.arange(8)[:, None] * 5 + np.arange(4)).ravel()
+    >>> F = np.r_[np.c_[a, a + 5, a + 6], np.c_[a, a + 6, a + 1]]
+    >>> g = Glue(F, len(V), pinned=[0])
+    >>> W = g.solve(V[F] + [1.0, 0.0, 0.0], V)
+    >>> W.shape, bool(np.abs(W - V).max() < 1e-9), bool((W[0] == V[0]).all())
+    ((45, 3), True, True)
     """
 
     def __init__(self, F: ArrayLike, n: int, pinned: ArrayLike | None = None) -> None:
@@ -316,9 +332,30 @@ def glue(
     One-shot form of :class:`Glue` (see there for the method). ``V`` (n,3) in cm gives
     the positions of the pinned vertices, which are kept bit for bit.
 
+    Parameters
+    ----------
+    F : (m,3) array_like of int, triangles.
+    P : (m,3,3) array_like of float, the moved triangles (Sec. 4.2), cm.
+    V : (n,3) array_like of float, vertex positions in cm (only the pinned ones used).
+    pinned : (p,) array_like of int, optional, vertices that keep their place.
+
     Returns
     -------
     (n,3) float64 glued vertex positions in cm.
+
+    Examples
+    --------
+    The unmoved soup of a half cylinder glues back to the mesh: with no pin the piece is
+    placed at zero mean offset from the soup's corners.
+
+    >>> import numpy as np
+    >>> t, y = np.meshgrid(np.linspace(0, np.pi, 9), np.linspace(0, 8, 5), indexing="ij")
+    >>> V = np.c_[5 * np.cos(t.ravel()), y.ravel(), 5 * np.sin(t.ravel())]
+    >>> a = (np.arange(8)[:, None] * 5 + np.arange(4)).ravel()
+    >>> F = np.r_[np.c_[a, a + 5, a + 6], np.c_[a, a + 6, a + 1]]
+    >>> G = glue(F, V[F], V)
+    >>> G.shape, bool(np.allclose(G, V))
+    ((45, 3), True)
     """
     V, F = check_mesh(V, F)
     return Glue(F, len(V), pinned).solve(P, V)

@@ -35,6 +35,11 @@ class LocalFit(NamedTuple):
     plane : (m,) bool, True where the plane (θ = 0) fits at least as well as any cone.
     energy : (m,) float64, Eq. 1 at the fit, Σ_j ((n_j·N − cos θ)/2)².
     size : (m,) int64, number of triangles in the neighbourhood (the triangle included).
+
+    Examples
+    --------
+    >>> LocalFit._fields
+    ('axis', 'cos_theta', 'plane', 'energy', 'size')
     """
 
     axis: NDArray[np.float64]
@@ -123,6 +128,25 @@ def local_fit(
     -------
     LocalFit
         Per-triangle axis, cos θ, plane flag, energy and neighbourhood size.
+
+    Examples
+    --------
+    A half cylinder of radius 5 cm around the y axis (a 9 x 5 vertex grid, 64
+    triangles): every neighbourhood is fitted exactly by a cone of axis ±y and
+    θ = 90° (cos θ = 0), none by a plane.
+
+    >>> import numpy as np
+    >>> t, y = np.meshgrid(np.linspace(0, np.pi, 9), np.linspace(0, 8, 5), indexing="ij")
+    >>> V = np.c_[5 * np.cos(t.ravel()), y.ravel(), 5 * np.sin(t.ravel())]
+    >>> a = (np.arange(8)[:, None] * 5 + np.arange(4)).ravel()
+    >>> F = np.r_[np.c_[a, a + 5, a + 6], np.c_[a, a + 6, a + 1]]
+    >>> fit = local_fit(V, F)
+    >>> fit.axis.shape, int(fit.plane.sum()), bool(np.allclose(np.abs(fit.axis[:, 1]), 1))
+    ((64, 3), 0, True)
+    >>> bool(np.allclose(fit.cos_theta, 0) and np.allclose(fit.energy, 0))
+    True
+    >>> int(fit.size.min()), int(fit.size.max())
+    (9, 32)
     """
     V, F = check_mesh(V, F)
     panels = check_panels(panels, len(F))

@@ -40,6 +40,15 @@ def plot_tradeoff(
         When history is empty or an entry lacks a required key.
     ImportError
         When matplotlib (an optional dependency) is not installed.
+
+    Examples
+    --------
+    The history is checked before matplotlib is imported:
+
+    >>> plot_tradeoff([{"iteration": 0, "angle_defect_rms": 0.1}], "tradeoff.png")
+    Traceback (most recent call last):
+    ...
+    ValueError: history[0] lacks deviation_max, deviation_rms
     """
     if len(history) == 0:
         raise ValueError("history is empty")

@@ -23,6 +23,14 @@ class Transformed(NamedTuple):
     normal : (m,3) float64, unit normal of every moved triangle.
     kept : (m,) bool, True where the triangle kept its place (all three vertices pinned,
         or a turn too large to be meaningful).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> tri = transform_triangles([[0, 0, 0], [3, 0, 0], [0, 3, 0]], [[0, 1, 2]],
+    ...                           [[0, 0, 1]], [1.0], [True])
+    >>> tri._fields, tri.P.shape, tri.kept.tolist()
+    (('P', 'normal', 'kept'), (1, 3, 3), [False])
     """
 
     P: NDArray[np.float64]
@@ -72,6 +80,32 @@ def transform_triangles(
     -------
     Transformed
         The triangle soup, its unit normals and the kept flags.
+
+    Examples
+    --------
+    A triangle in the plane z = 0 asked to lie on a plane of normal N = (0, 0.6, 0.8):
+    its normal becomes N and its three corners share one offset ``v·N = d`` (the mean
+    of the old ones); with vertex 0 pinned the plane passes through it.
+
+    >>> import numpy as np
+    >>> V, F, N = [[0, 0, 0], [3, 0, 0], [0, 3, 0]], [[0, 1, 2]], np.array([0, 0.6, 0.8])
+    >>> tri = transform_triangles(V, F, [N], [1.0], [True])
+    >>> np.allclose(tri.normal[0], N), np.round(tri.P[0] @ N, 3).tolist()
+    (True, [0.6, 0.6, 0.6])
+    >>> np.round(transform_triangles(V, F, [N], [1.0], [True], pinned=[0]).P[0] @ N, 3)
+    array([0., 0., 0.])
+
+    A half cylinder is developable already: fitted by :func:`local_fit`, nothing moves.
+
+    >>> from usdgarment.develop.local_fit import local_fit
+    >>> t, y = np.meshgrid(np.linspace(0, np.pi, 9), np.linspace(0, 8, 5), indexing="ij")
+    >>> V = np.c_[5 * np.cos(t.ravel()), y.ravel(), 5 * np.sin(t.ravel())]
+    >>> a = (np.arange(8)[:, None] * 5 + np.arange(4)).ravel()
+    >>> F = np.r_[np.c_[a, a + 5, a + 6], np.c_[a, a + 6, a + 1]]
+    >>> fit = local_fit(V, F)
+    >>> tri = transform_triangles(V, F, fit.axis, fit.cos_theta, fit.plane)
+    >>> tri.P.shape, bool(np.abs(tri.P - V[F]).max() < 1e-9)
+    ((64, 3, 3), True)
     """
     V, F = check_mesh(V, F)
     m = len(F)
