@@ -47,7 +47,6 @@ MISSING = {
     "usdgarment.editor.server": {"serve"},
     "usdgarment.farm.dask_bake": {"bake_chunk", "bake_on_dask"},
     "usdgarment.farm.opencue_job": {"opencue_job"},
-    "usdgarment.flatten.abf": {"ABFInfo", "abf", "true_size"},
     "usdgarment.folds.buckling_mesh": {"BucklingMesh", "BucklingModes"},
     "usdgarment.folds.cylinder": {"cylinder"},
     "usdgarment.folds.demo": {"demo_meshes"},

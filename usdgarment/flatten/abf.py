@@ -47,6 +47,13 @@ class ABFInfo:
     converged : residual <= tolerance.
     clamped : optimal angles raised to ``min_angle`` or lowered to pi - ``min_angle``.
     angles : (3m,) flattened corner angles (radians), corner ``3 t + k`` = ``F[t, k]``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> UV, info = abf([[0, 0, 0], [2, 0, 0], [0, 1, 1]], [[0, 1, 2]], return_info=True)
+    >>> info.method, info.converged, bool(np.isclose(info.angles.sum(), np.pi))
+    ('abf++', True, True)
     """
 
     method: str
@@ -353,6 +360,26 @@ def abf(
     ValueError
         On malformed arrays or when ``F`` is not a disk (closed, holes, several parts,
         non-manifold or inconsistently oriented).
+
+    Examples
+    --------
+    A half cylinder of radius 5 cm (64 triangles) is developable: it unrolls with every
+    edge at its 3D length and every triangle counter-clockwise.
+
+    >>> import numpy as np
+    >>> t, y = np.meshgrid(np.linspace(0, np.pi, 9), np.linspace(0, 8, 5), indexing="ij")
+    >>> V = np.c_[5 * np.cos(t.ravel()), y.ravel(), 5 * np.sin(t.ravel())]
+    >>> a = (np.arange(8)[:, None] * 5 + np.arange(4)).ravel()
+    >>> F = np.r_[np.c_[a, a + 5, a + 6], np.c_[a, a + 6, a + 1]]
+    >>> from usdgarment.geometry import signed_areas
+    >>> UV, info = abf(V, F, return_info=True)
+    >>> UV.shape, info.method, info.converged
+    ((45, 2), 'abf++', True)
+    >>> E = F[:, [0, 1]]
+    >>> ratio = np.linalg.norm(np.diff(UV[E], axis=1), axis=2) / np.linalg.norm(
+    ...     np.diff(V[E], axis=1), axis=2)
+    >>> bool(np.allclose(ratio, 1)), bool((signed_areas(F, UV) > 0).all())
+    (True, True)
     """
     with one_blas_thread():
         return _abf(
@@ -487,6 +514,33 @@ def true_size(
     ValueError
         On malformed arrays (naming the argument), a non-disk ``F``, or a ``UV`` that
         flips a triangle.
+
+    Examples
+    --------
+    A 10 x 10 cm panel bulging 2 cm (not developable), its sides x = ±5 cm sewn: ABF++
+    gets their lengths about 5 % wrong; made true size they keep their 3D lengths and the
+    pattern the 3D area.
+
+    >>> import numpy as np
+    >>> from usdgarment.geometry import signed_areas, triangle_areas
+    >>> u, v = (g.ravel() for g in np.meshgrid(np.linspace(-1, 1, 7), np.linspace(-1, 1, 7),
+    ...                                        indexing="ij"))
+    >>> V = np.c_[5 * u, 5 * v, 2 * (1 - u**2) * (1 - v**2)]
+    >>> a = (np.arange(6)[:, None] * 7 + np.arange(6)).ravel()
+    >>> F = np.r_[np.c_[a, a + 7, a + 8], np.c_[a, a + 8, a + 1]]
+    >>> side = np.c_[np.arange(6), np.arange(1, 7)]
+    >>> sewn = np.r_[side, side + 42]
+    >>> def length_error(P):
+    ...     L = np.linalg.norm(P[sewn[:, 0]] - P[sewn[:, 1]], axis=1)
+    ...     L3 = np.linalg.norm(V[sewn[:, 0]] - V[sewn[:, 1]], axis=1)
+    ...     return float(np.abs(L / L3 - 1).max())
+    >>> UV = abf(V, F)
+    >>> round(length_error(UV), 2)
+    0.05
+    >>> T = true_size(V, F, UV, sewn=sewn)
+    >>> area_ratio = signed_areas(F, T).sum() / triangle_areas(V, F).sum()
+    >>> length_error(T) < 1e-3, round(float(area_ratio), 3)
+    (True, 1.0)
     """
     with one_blas_thread():
         return _true_size(V, F, UV, sewn, direction)
