@@ -57,17 +57,6 @@ MISSING = {
         "load_fabrics",
         "register_fabric",
     },
-    "usdgarment.patterns.dxf": {"write_dxf"},
-    "usdgarment.patterns.nesting": {"Marker", "nest"},
-    "usdgarment.patterns.notches": {"Notch", "balance_notches", "drill_holes"},
-    "usdgarment.patterns.pack": {"Packing", "pack"},
-    "usdgarment.patterns.pattern": {"Pattern", "Segment", "make_pattern"},
-    "usdgarment.patterns.pdf": {"sheet_grid", "write_pdf"},
-    "usdgarment.patterns.pieces": {"Piece", "edge_kinds", "make_pieces", "mirror_partner"},
-    "usdgarment.patterns.primvars": {"pattern_per_corner", "st_per_corner", "stretch_per_face"},
-    "usdgarment.patterns.stretch": {"face_stretch"},
-    "usdgarment.patterns.svg": {"write_svg"},
-    "usdgarment.patterns.texture": {"write_checker"},
 }
 
 

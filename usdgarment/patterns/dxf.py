@@ -70,6 +70,28 @@ def write_dxf(pieces: Sequence[Piece], path: str | PathLike, *, style: str = "")
     pieces : the pieces, one or more.
     path : output file.
     style : the style (product) name; the first piece's garment name when empty.
+
+    Examples
+    --------
+    Two flat 10 x 30 cm panels, mirror images through x = 0 sewn along it (their own
+    xy is an exact flattening):
+
+    >>> import numpy as np
+    >>> from usdgarment.patterns import make_pattern
+    >>> from usdgarment.sketch import GarmentMesh, Seam
+    >>> V = np.array([[-10.0, 0, 0], [0, 0, 0], [10, 0, 0], [-10, 30, 0], [0, 30, 0], [10, 30, 0]])
+    >>> F = np.array([[0, 1, 4], [0, 4, 3], [1, 2, 5], [1, 5, 4]])
+    >>> side = Seam("side", "seam", (0, 1), np.array([[1, 4]]))
+    >>> g = GarmentMesh(V, F, np.array([0, 0, 1, 1]), ("left", "right"), (side,))
+    >>> left, right = (make_pattern(g, p, g.split_panel(p).V[:, :2]) for p in (0, 1))
+    >>> import os, re, tempfile
+    >>> from pathlib import Path
+    >>> from usdgarment.patterns import make_pieces
+    >>> with tempfile.TemporaryDirectory() as out:
+    ...     write_dxf(make_pieces([left, right], garment="skirt"), os.path.join(out, "a.dxf"))
+    ...     text = Path(os.path.join(out, "a.dxf")).read_text()
+    >>> re.findall(r"(?:Piece Name|Quantity|Style Name): [a-z0-9]+", text)
+    ['Piece Name: left', 'Quantity: 2', 'Style Name: skirt']
     """
     import ezdxf
 

@@ -24,6 +24,13 @@ class Marker:
     width : strip width in mm.
     length : used length of the strip in mm (lowest edge of any rectangle plus the gap).
     corners : (k,2) float64, top-left corner of each rectangle, mm.
+
+    Examples
+    --------
+    >>> from usdgarment.patterns import nest
+    >>> marker = nest([[100, 300], [50, 50]], 400)
+    >>> marker.width, marker.length, marker.corners.tolist()
+    (400.0, 310.0, [[5.0, 5.0], [110.0, 5.0]])
     """
 
     width: float
@@ -46,6 +53,17 @@ def nest(sizes: ArrayLike, width: float, gap: float = 5.0, order: str = "height"
     ------
     ValueError
         if a rectangle is wider than the strip (less the gaps) or sizes are not positive.
+
+    Examples
+    --------
+    Two 100 x 300 mm pieces and a 50 x 50 mm one fit side by side on a 40 cm strip,
+    5 mm apart: the marker is 300 mm plus the two gaps long.
+
+    >>> marker = nest([[100, 300], [100, 300], [50, 50]], 400)
+    >>> marker.length, marker.corners.tolist()
+    (310.0, [[5.0, 5.0], [110.0, 5.0], [215.0, 5.0]])
+    >>> nest([[100, 300], [100, 300]], 150).length  # too narrow for two: one below the other
+    615.0
     """
     S = np.asarray(sizes, dtype=np.float64).reshape(-1, 2)
     if len(S) == 0:

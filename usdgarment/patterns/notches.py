@@ -40,6 +40,24 @@ class Notch:
     seam : the seam's or dart's name.
     arc : arc length (cm) along the seam segment's seam line from its canonical end.
     double : two marks ``DOUBLE_GAP_CM`` apart instead of one.
+
+    Examples
+    --------
+    Two flat 10 x 30 cm panels, mirror images through x = 0 sewn along it (their own
+    xy is an exact flattening):
+
+    >>> import numpy as np
+    >>> from usdgarment.patterns import make_pattern
+    >>> from usdgarment.sketch import GarmentMesh, Seam
+    >>> V = np.array([[-10.0, 0, 0], [0, 0, 0], [10, 0, 0], [-10, 30, 0], [0, 30, 0], [10, 30, 0]])
+    >>> F = np.array([[0, 1, 4], [0, 4, 3], [1, 2, 5], [1, 5, 4]])
+    >>> side = Seam("side", "seam", (0, 1), np.array([[1, 4]]))
+    >>> g = GarmentMesh(V, F, np.array([0, 0, 1, 1]), ("left", "right"), (side,))
+    >>> left, right = (make_pattern(g, p, g.split_panel(p).V[:, :2]) for p in (0, 1))
+    >>> from usdgarment.patterns import balance_notches
+    >>> n = balance_notches(left)[1]
+    >>> n.kind, n.seam, n.point.tolist(), float(n.normal @ [1, 0]), n.arc, n.double
+    ('balance', 'side', [10.0, 15.0], 1.0, 15.0, False)
     """
 
     point: NDArray[np.float64]
@@ -85,6 +103,25 @@ def balance_notches(pattern: Pattern, spacing: float = NOTCH_SPACING_CM) -> list
     ----------
     pattern : the pattern (cm).
     spacing : the largest distance (cm) between neighbouring notches of a seam, > 0.
+
+    Examples
+    --------
+    Two flat 10 x 30 cm panels, mirror images through x = 0 sewn along it (their own xy
+    is an exact flattening): the 30 cm seam gets a notch at each end and one in the
+    middle, on the left pattern's right side x = 10 cm.
+
+    >>> import numpy as np
+    >>> from usdgarment.patterns import make_pattern
+    >>> from usdgarment.sketch import GarmentMesh, Seam
+    >>> V = np.array([[-10.0, 0, 0], [0, 0, 0], [10, 0, 0], [-10, 30, 0], [0, 30, 0], [10, 30, 0]])
+    >>> F = np.array([[0, 1, 4], [0, 4, 3], [1, 2, 5], [1, 5, 4]])
+    >>> side = Seam("side", "seam", (0, 1), np.array([[1, 4]]))
+    >>> g = GarmentMesh(V, F, np.array([0, 0, 1, 1]), ("left", "right"), (side,))
+    >>> left, right = (make_pattern(g, p, g.split_panel(p).V[:, :2]) for p in (0, 1))
+    >>> [(n.kind, n.point.tolist()) for n in balance_notches(left)]
+    [('end', [10.0, 0.0]), ('balance', [10.0, 15.0]), ('end', [10.0, 30.0])]
+    >>> len(balance_notches(left, spacing=7.0))  # 5 gaps of 6 cm
+    6
     """
     if not spacing > 0:
         raise ValueError(f"spacing must be > 0, got {spacing}")
@@ -142,7 +179,25 @@ def _neighbour_after(pattern: Pattern, segs, i: int) -> NDArray | None:
 
 def drill_holes(pattern: Pattern, inset: float = DRILL_INSET_CM) -> list[tuple[str, NDArray]]:
     """(dart name, (2,) cm) of a drill hole ``inset`` cm inside the point of every dart, on
-    the line from the point to the middle of the dart's mouth."""
+    the line from the point to the middle of the dart's mouth.
+
+    Examples
+    --------
+    A flat 20 x 20 cm panel with a 10 cm dart down from the middle of its top border
+    (closed: its own xy is the flattening): the hole is 1 cm above the point (10, 10) cm.
+
+    >>> import numpy as np
+    >>> from usdgarment.patterns import make_pattern
+    >>> from usdgarment.sketch import GarmentMesh, Seam
+    >>> x, y = (c.ravel() for c in np.meshgrid([0.0, 10, 20], [0.0, 10, 20]))
+    >>> a = np.array([0, 1, 3, 4])
+    >>> F = np.r_[np.c_[a, a + 1, a + 4], np.c_[a, a + 4, a + 3]]
+    >>> dart = Seam("dart", "dart", (0, 0), np.array([[7, 4]]))
+    >>> g = GarmentMesh(np.c_[x, y, 0 * x], F, np.zeros(8, int), ("front",), (dart,))
+    >>> p = make_pattern(g, 0, g.split_panel(0).V[:, :2], grain=[0, 1])
+    >>> [(name, P.tolist()) for name, P in drill_holes(p)]
+    [('dart', [10.0, 11.0])]
+    """
     out = []
     legs: dict[str, dict[int, NDArray]] = {}
     for sg in pattern.segments:

@@ -23,6 +23,27 @@ class Packing:
     scale : st units per cm, the same for every pattern (uniform texel density).
     offsets : (k,2) float64, translation in st units of pattern ``i``.
     padding : the gap (st units) kept between pieces and to the square's border.
+
+    Examples
+    --------
+    Two flat 10 x 30 cm panels, mirror images through x = 0 sewn along it (their own
+    xy is an exact flattening):
+
+    >>> import numpy as np
+    >>> from usdgarment.patterns import make_pattern
+    >>> from usdgarment.sketch import GarmentMesh, Seam
+    >>> V = np.array([[-10.0, 0, 0], [0, 0, 0], [10, 0, 0], [-10, 30, 0], [0, 30, 0], [10, 30, 0]])
+    >>> F = np.array([[0, 1, 4], [0, 4, 3], [1, 2, 5], [1, 5, 4]])
+    >>> side = Seam("side", "seam", (0, 1), np.array([[1, 4]]))
+    >>> g = GarmentMesh(V, F, np.array([0, 0, 1, 1]), ("left", "right"), (side,))
+    >>> left, right = (make_pattern(g, p, g.split_panel(p).V[:, :2]) for p in (0, 1))
+    >>> from usdgarment.patterns import pack
+    >>> packing = pack([left, right])
+    >>> packing.offsets.shape, packing.padding
+    ((2, 2), 0.0078125)
+    >>> st = packing.scale * right.UV + packing.offsets[1]
+    >>> bool(((st >= 0) & (st <= 1)).all())
+    True
     """
 
     scale: float
@@ -51,6 +72,27 @@ def pack(patterns: Sequence[Pattern], *, padding: float = 1.0 / 128.0) -> Packin
     Returns
     -------
     Packing with the scale (st per cm) and one offset per pattern.
+
+    Examples
+    --------
+    Two flat 10 x 30 cm panels, mirror images through x = 0 sewn along it (their own
+    xy is an exact flattening): both shelve side by side in the unit square, at one
+    scale (st per cm).
+
+    >>> import numpy as np
+    >>> from usdgarment.patterns import make_pattern
+    >>> from usdgarment.sketch import GarmentMesh, Seam
+    >>> V = np.array([[-10.0, 0, 0], [0, 0, 0], [10, 0, 0], [-10, 30, 0], [0, 30, 0], [10, 30, 0]])
+    >>> F = np.array([[0, 1, 4], [0, 4, 3], [1, 2, 5], [1, 5, 4]])
+    >>> side = Seam("side", "seam", (0, 1), np.array([[1, 4]]))
+    >>> g = GarmentMesh(V, F, np.array([0, 0, 1, 1]), ("left", "right"), (side,))
+    >>> left, right = (make_pattern(g, p, g.split_panel(p).V[:, :2]) for p in (0, 1))
+    >>> packing = pack([left, right])
+    >>> st = [packing.scale * p.UV + o for p, o in zip([left, right], packing.offsets)]
+    >>> [bool(((s >= 0) & (s <= 1)).all()) for s in st]
+    [True, True]
+    >>> bool(st[0][:, 0].max() < st[1][:, 0].min())  # no overlap
+    True
     """
     if len(patterns) == 0:
         raise ValueError("patterns is empty")

@@ -32,6 +32,22 @@ class Segment:
     other : for a seam, the name of the panel it joins; for a dart, this panel; "" else.
     leg : for a dart, 1 for the leg traversed from the garment border towards the apex,
         2 for the leg coming back; 0 otherwise.
+
+    Examples
+    --------
+    Two flat 10 x 30 cm panels, mirror images through x = 0 sewn along it (their own
+    xy is an exact flattening):
+
+    >>> import numpy as np
+    >>> from usdgarment.patterns import make_pattern
+    >>> from usdgarment.sketch import GarmentMesh, Seam
+    >>> V = np.array([[-10.0, 0, 0], [0, 0, 0], [10, 0, 0], [-10, 30, 0], [0, 30, 0], [10, 30, 0]])
+    >>> F = np.array([[0, 1, 4], [0, 4, 3], [1, 2, 5], [1, 5, 4]])
+    >>> side = Seam("side", "seam", (0, 1), np.array([[1, 4]]))
+    >>> g = GarmentMesh(V, F, np.array([0, 0, 1, 1]), ("left", "right"), (side,))
+    >>> left, right = (make_pattern(g, p, g.split_panel(p).V[:, :2]) for p in (0, 1))
+    >>> [(s.kind, s.name, s.other, s.vertices.tolist()) for s in left.segments]
+    [('seam', 'side', 'right', [1, 2]), ('cut', '', '', [2, 3, 0, 1])]
     """
 
     kind: str
@@ -62,6 +78,24 @@ class Pattern:
     angle : rotation (radians, counter-clockwise) applied to the input UV.
     mirrored : whether the input UV was mirrored (u -> -u) first because it was
         clockwise, so that the pattern shows the outside of the garment.
+
+    Examples
+    --------
+    Two flat 10 x 30 cm panels, mirror images through x = 0 sewn along it (their own
+    xy is an exact flattening):
+
+    >>> import numpy as np
+    >>> from usdgarment.patterns import make_pattern
+    >>> from usdgarment.sketch import GarmentMesh, Seam
+    >>> V = np.array([[-10.0, 0, 0], [0, 0, 0], [10, 0, 0], [-10, 30, 0], [0, 30, 0], [10, 30, 0]])
+    >>> F = np.array([[0, 1, 4], [0, 4, 3], [1, 2, 5], [1, 5, 4]])
+    >>> side = Seam("side", "seam", (0, 1), np.array([[1, 4]]))
+    >>> g = GarmentMesh(V, F, np.array([0, 0, 1, 1]), ("left", "right"), (side,))
+    >>> left, right = (make_pattern(g, p, g.split_panel(p).V[:, :2]) for p in (0, 1))
+    >>> left.name, left.area, left.size.tolist(), left.F.shape
+    ('left', 300.0, [10.0, 30.0], (2, 3))
+    >>> [len(loop) for loop in left.loops], bool(left.UV.min() == 0)
+    ([4], True)
     """
 
     name: str
@@ -135,6 +169,25 @@ def make_pattern(
     ValueError
         if ``p`` or ``UV`` or ``grain`` is malformed, the flattening has zero area, or the
         panel border is not a set of simple loops.
+
+    Examples
+    --------
+    A flat 20 x 20 cm panel with a 10 cm dart down from the middle of its top border
+    (closed: its own xy is the flattening):
+
+    >>> import numpy as np
+    >>> from usdgarment.patterns import make_pattern
+    >>> from usdgarment.sketch import GarmentMesh, Seam
+    >>> x, y = (c.ravel() for c in np.meshgrid([0.0, 10, 20], [0.0, 10, 20]))
+    >>> a = np.array([0, 1, 3, 4])
+    >>> F = np.r_[np.c_[a, a + 1, a + 4], np.c_[a, a + 4, a + 3]]
+    >>> dart = Seam("dart", "dart", (0, 0), np.array([[7, 4]]))
+    >>> g = GarmentMesh(np.c_[x, y, 0 * x], F, np.zeros(8, int), ("front",), (dart,))
+    >>> p = make_pattern(g, 0, g.split_panel(0).V[:, :2], grain=[0, 1])
+    >>> p.name, p.area, p.size.tolist(), len(p.UV)
+    ('front', 400.0, [20.0, 20.0], 10)
+    >>> [(s.kind, s.leg) for s in p.segments]
+    [('dart', 1), ('dart', 2), ('cut', 0)]
     """
     if not 0 <= int(p) < len(garment.panel_names):
         raise ValueError(f"p={p} is not a panel id (0..{len(garment.panel_names) - 1})")

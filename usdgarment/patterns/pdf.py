@@ -35,6 +35,11 @@ def sheet_grid(width_mm: float, height_mm: float, paper: str = "a4") -> tuple[in
     [r step_h, r step_h + win_h] (mm), the window being the page less ``MARGIN`` all
     round and the step the window less ``OVERLAP``, so neighbours share an OVERLAP-wide
     strip.
+
+    Examples
+    --------
+    >>> sheet_grid(150, 200), sheet_grid(200, 300), sheet_grid(500, 700, "letter")
+    ((1, 1), (2, 2), (3, 3))
     """
     win_w, win_h, step_w, step_h = _window(paper)
     cols = 1 if width_mm <= win_w else math.ceil((width_mm - win_w) / step_w - 1e-9) + 1
@@ -152,6 +157,28 @@ def write_pdf(
     seam_allowance_cm : for bare patterns, as in ``write_svg``.
     paper : "a4" or "letter".
     roll_cm : width of a plotter roll in cm (one long page), or None for sheets.
+
+    Examples
+    --------
+    Two flat 10 x 30 cm panels, mirror images through x = 0 sewn along it (their own
+    xy is an exact flattening):
+
+    >>> import numpy as np
+    >>> from usdgarment.patterns import make_pattern
+    >>> from usdgarment.sketch import GarmentMesh, Seam
+    >>> V = np.array([[-10.0, 0, 0], [0, 0, 0], [10, 0, 0], [-10, 30, 0], [0, 30, 0], [10, 30, 0]])
+    >>> F = np.array([[0, 1, 4], [0, 4, 3], [1, 2, 5], [1, 5, 4]])
+    >>> side = Seam("side", "seam", (0, 1), np.array([[1, 4]]))
+    >>> g = GarmentMesh(V, F, np.array([0, 0, 1, 1]), ("left", "right"), (side,))
+    >>> left, right = (make_pattern(g, p, g.split_panel(p).V[:, :2]) for p in (0, 1))
+    >>> import os, tempfile
+    >>> from pathlib import Path
+    >>> with tempfile.TemporaryDirectory() as out:
+    ...     path = os.path.join(out, "patterns.pdf")
+    ...     on_roll = write_pdf([left, right], path, roll_cm=60)
+    ...     head = Path(path).read_bytes()[:5]
+    >>> on_roll, head
+    (1, b'%PDF-')
     """
     from fpdf import FPDF
 

@@ -59,6 +59,26 @@ class Piece:
     on_fold : whether ``pattern`` is the half of the panel cut on the fold (its border
         along ``fold`` is the fold, kind "fold"); False with a ``fold`` when the whole
         panel is drawn with the line it may be folded on.
+
+    Examples
+    --------
+    Two flat 10 x 30 cm panels, mirror images through x = 0 sewn along it (their own
+    xy is an exact flattening):
+
+    >>> import numpy as np
+    >>> from usdgarment.patterns import make_pattern
+    >>> from usdgarment.sketch import GarmentMesh, Seam
+    >>> V = np.array([[-10.0, 0, 0], [0, 0, 0], [10, 0, 0], [-10, 30, 0], [0, 30, 0], [10, 30, 0]])
+    >>> F = np.array([[0, 1, 4], [0, 4, 3], [1, 2, 5], [1, 5, 4]])
+    >>> side = Seam("side", "seam", (0, 1), np.array([[1, 4]]))
+    >>> g = GarmentMesh(V, F, np.array([0, 0, 1, 1]), ("left", "right"), (side,))
+    >>> left, right = (make_pattern(g, p, g.split_panel(p).V[:, :2]) for p in (0, 1))
+    >>> from usdgarment.patterns import make_pieces
+    >>> piece = make_pieces([left, right], garment="skirt")[0]
+    >>> piece.name, piece.quantity, piece.mirror, piece.panels, piece.kinds
+    ('left', 2, True, ('left', 'right'), ('seam', 'edge'))
+    >>> piece.allowances["seam"], piece.allowances["hem"]
+    (1.0, 3.0)
     """
 
     pattern: Pattern
@@ -116,6 +136,22 @@ def edge_kinds(pattern: Pattern, *, top: str | None = None) -> tuple[str, ...]:
     when the panel is sewn to a sleeve, else the waist (or ``top`` when given). Free
     borders that run over more than half the panel's height, or lie in its middle third,
     are "edge" (a free border split by darts keeps one kind on every part).
+
+    Examples
+    --------
+    Two flat 10 x 30 cm panels, mirror images through x = 0 sewn along it (their own
+    xy is an exact flattening):
+
+    >>> import numpy as np
+    >>> from usdgarment.patterns import make_pattern
+    >>> from usdgarment.sketch import GarmentMesh, Seam
+    >>> V = np.array([[-10.0, 0, 0], [0, 0, 0], [10, 0, 0], [-10, 30, 0], [0, 30, 0], [10, 30, 0]])
+    >>> F = np.array([[0, 1, 4], [0, 4, 3], [1, 2, 5], [1, 5, 4]])
+    >>> side = Seam("side", "seam", (0, 1), np.array([[1, 4]]))
+    >>> g = GarmentMesh(V, F, np.array([0, 0, 1, 1]), ("left", "right"), (side,))
+    >>> left, right = (make_pattern(g, p, g.split_panel(p).V[:, :2]) for p in (0, 1))
+    >>> [s.kind for s in left.segments], edge_kinds(left)
+    (['seam', 'cut'], ('seam', 'edge'))
     """
     kinds = [s.kind if s.kind in ("seam", "dart", "fold") else "edge" for s in pattern.segments]
     free = [i for i, s in enumerate(pattern.segments) if s.kind == "cut" and s.loop == 0]
@@ -155,7 +191,24 @@ def mirror_partner(a: Pattern, b: Pattern, tol: float = MIRROR_TOLERANCE_CM) -> 
 
     The tolerances allow for the few millimetres by which the developable approximation
     and the flattening break the symmetry of a mirrored sketch: the pair is cut from one
-    pattern, so such differences do not reach the fabric."""
+    pattern, so such differences do not reach the fabric.
+
+    Examples
+    --------
+    Two flat 10 x 30 cm panels, mirror images through x = 0 sewn along it (their own
+    xy is an exact flattening):
+
+    >>> import numpy as np
+    >>> from usdgarment.patterns import make_pattern
+    >>> from usdgarment.sketch import GarmentMesh, Seam
+    >>> V = np.array([[-10.0, 0, 0], [0, 0, 0], [10, 0, 0], [-10, 30, 0], [0, 30, 0], [10, 30, 0]])
+    >>> F = np.array([[0, 1, 4], [0, 4, 3], [1, 2, 5], [1, 5, 4]])
+    >>> side = Seam("side", "seam", (0, 1), np.array([[1, 4]]))
+    >>> g = GarmentMesh(V, F, np.array([0, 0, 1, 1]), ("left", "right"), (side,))
+    >>> left, right = (make_pattern(g, p, g.split_panel(p).V[:, :2]) for p in (0, 1))
+    >>> mirror_partner(left, right), mirror_partner(left, left)
+    (True, False)
+    """
     area = max(a.area, b.area)
     if a is b or len(a.V) != len(b.V) or abs(a.area - b.area) > MIRROR_AREA_TOLERANCE * area:
         return False
@@ -194,6 +247,24 @@ def make_pieces(
     Returns
     -------
     The pieces, in panel order of the pattern each draws.
+
+    Examples
+    --------
+    Two flat 10 x 30 cm panels, mirror images through x = 0 sewn along it (their own
+    xy is an exact flattening):
+
+    >>> import numpy as np
+    >>> from usdgarment.patterns import make_pattern
+    >>> from usdgarment.sketch import GarmentMesh, Seam
+    >>> V = np.array([[-10.0, 0, 0], [0, 0, 0], [10, 0, 0], [-10, 30, 0], [0, 30, 0], [10, 30, 0]])
+    >>> F = np.array([[0, 1, 4], [0, 4, 3], [1, 2, 5], [1, 5, 4]])
+    >>> side = Seam("side", "seam", (0, 1), np.array([[1, 4]]))
+    >>> g = GarmentMesh(V, F, np.array([0, 0, 1, 1]), ("left", "right"), (side,))
+    >>> left, right = (make_pattern(g, p, g.split_panel(p).V[:, :2]) for p in (0, 1))
+    >>> [(p.name, p.quantity) for p in make_pieces([left, right])]
+    [('left', 2)]
+    >>> [(p.name, p.quantity) for p in make_pieces([left, right], pieces="all")]
+    [('left', 1), ('right', 1)]
     """
     if pieces not in PIECE_MODES:
         raise ValueError(f"pieces must be one of {PIECE_MODES}, got {pieces!r}")

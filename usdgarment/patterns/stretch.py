@@ -38,6 +38,16 @@ def face_stretch(V: ArrayLike, F: ArrayLike, UV: ArrayLike) -> NDArray[np.float6
     -------
     (m,) float64, L2 stretch per face; ``inf`` for a face with zero 2D area, and for a
     flipped face the value of its mirror image (stretch does not see orientation).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> V = np.array([[0.0, 0, 0], [4, 0, 0], [0, 3, 0], [4, 3, 0]])
+    >>> F = np.array([[0, 1, 3], [0, 3, 2]])
+    >>> face_stretch(V, F, V[:, :2]).round(3).tolist()  # isometric
+    [1.0, 1.0]
+    >>> face_stretch(V, F, V[:, :2] * [2, 1]).round(3).tolist()  # 2:1 in u
+    [1.118, 1.118]
     """
     V = validate_points(V, "V")
     UV = validate_points(UV, "UV", dim=2)

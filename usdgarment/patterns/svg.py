@@ -35,6 +35,28 @@ def write_svg(
     path : output file.
     seam_allowance_cm : for a bare pattern, the allowance of every border in cm (0: cut
         on the seam line; 1 when None). Must be None for a ``Piece``.
+
+    Examples
+    --------
+    Two flat 10 x 30 cm panels, mirror images through x = 0 sewn along it (their own
+    xy is an exact flattening):
+
+    >>> import numpy as np
+    >>> from usdgarment.patterns import make_pattern
+    >>> from usdgarment.sketch import GarmentMesh, Seam
+    >>> V = np.array([[-10.0, 0, 0], [0, 0, 0], [10, 0, 0], [-10, 30, 0], [0, 30, 0], [10, 30, 0]])
+    >>> F = np.array([[0, 1, 4], [0, 4, 3], [1, 2, 5], [1, 5, 4]])
+    >>> side = Seam("side", "seam", (0, 1), np.array([[1, 4]]))
+    >>> g = GarmentMesh(V, F, np.array([0, 0, 1, 1]), ("left", "right"), (side,))
+    >>> left, right = (make_pattern(g, p, g.split_panel(p).V[:, :2]) for p in (0, 1))
+    >>> import os, tempfile
+    >>> from pathlib import Path
+    >>> with tempfile.TemporaryDirectory() as out:
+    ...     write_svg(left, os.path.join(out, "a.svg"))
+    ...     write_svg(left, os.path.join(out, "b.svg"))
+    ...     a, b = (Path(os.path.join(out, f)).read_text() for f in ("a.svg", "b.svg"))
+    >>> a == b, 'id="scale-bar"' in a
+    (True, True)
     """
     d = _drawing.layout(pattern, seam_allowance_cm)
     out = [

@@ -24,6 +24,16 @@ def write_checker(path: str | PathLike, *, size: int = 1024, squares: int = 16) 
     path : output file; the format follows the extension (use ``.png``).
     size : image width and height in pixels, 8..16384.
     squares : cells per side, 1..size/4, dividing ``size`` is not required.
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> from pathlib import Path
+    >>> with tempfile.TemporaryDirectory() as out:
+    ...     write_checker(os.path.join(out, "checker.png"), size=64, squares=4)
+    ...     head = Path(os.path.join(out, "checker.png")).read_bytes()[:4]
+    >>> head[1:]
+    b'PNG'
     """
     import OpenImageIO as oiio
 
