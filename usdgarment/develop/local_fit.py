@@ -71,9 +71,8 @@ def local_fit(
     rings hold about 37 triangles on a regular mesh), taken inside t's own panel on the
     mesh cut open along the seams and along ``cut_edges`` (darts): a neighbourhood never
     reaches over a seam or a dart, not even through a shared vertex. Rings through
-    shared edges only were tried first: at two rings they hold about 10 triangles, too
-    few for a stable cone fit (a short arc of normals leaves the cone angle free, and
-    noise of 1e-3 cm on a cylinder moved the surface by over 20 times the noise).
+    shared edges only hold about 10 triangles at two rings, too few for a stable cone fit
+    (a short arc of normals leaves the cone angle free; docs/develop/README.md).
 
     How the constrained problem is solved (exactly, batched over all triangles): with
     ``M = Σ n_j n_jᵀ / k``, ``μ = Σ n_j / k`` and ``C = M − μμᵀ`` (k the neighbourhood
@@ -101,14 +100,10 @@ def local_fit(
     normal to the fitted normal circle (θ = 0 for the plane). Reason: in Eq. 1 a plane's
     residual ``n_j·N − 1 ≈ −δ_j²/2`` is second order in the angle δ_j while a cone's
     ``n_j·N − cos θ ≈ sin θ δ_j`` is first order, so a small neighbourhood of a curved
-    surface is almost always fitted by a plane: measured on a hip-like panel (30 cm high,
-    radius 15 cm bulging 2.5 cm, top edge pinned, 5 rings) 63 % of the triangles take the
-    plane in iteration 1 and all of them from iteration 4 on; the planes average the
-    normals, the surface keeps flattening and drifting (deviation 3.9 cm after 3
-    iterations, 10.5 cm after 10, 12.2 after 12, while the L2 stretch only goes 1.000050 ->
-    1.000016). With ``"angle"`` no triangle takes the plane, the axes turn vertical, the
-    steps shrink geometrically and the surface settles (deviation 1.6 cm after 3
-    iterations, 2.4 cm after 12; L2 stretch 1.000167 and 1.000001).
+    surface is almost always fitted by a plane; the planes average the normals and the
+    surface keeps flattening and drifting over the iterations. With ``"angle"`` the cones
+    win, the steps shrink and the surface settles (the measurements on a hip-like panel
+    are in docs/develop/README.md).
 
     The returned N is oriented so that ``μ·N ≥ 0`` (a cone (N, c) and (−N, −c) is the
     same surface).
