@@ -23,6 +23,8 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from usdgarment.geometry import signed_areas, triangle_areas, validate_faces, validate_points
+
 __all__ = [
     "anchor_points",
     "area_ratios",
@@ -34,21 +36,13 @@ __all__ = [
 ]
 
 
-def _points(P: ArrayLike, name: str, ndim: int = 2) -> NDArray[np.float64]:
+def _frames(P: ArrayLike, name: str) -> NDArray[np.float64]:
+    """``P`` as a finite (T,k,3) float64 array of T frames of k points."""
     A = np.asarray(P, dtype=np.float64)
-    if A.ndim != ndim or A.shape[-1] != 3 or not np.isfinite(A).all():
-        shape = "(k,3)" if ndim == 2 else "(T,k,3)"
-        raise ValueError(f"{name} must be a finite {shape} array, got shape {A.shape}")
+    if A.ndim != 3 or A.shape[-1] != 3:
+        raise ValueError(f"{name} must be a (T,k,3) array of frames, got shape {A.shape}")
+    validate_points(A.reshape(-1, 3), name)
     return A
-
-
-def _faces(F: ArrayLike, n: int, name: str = "faces") -> NDArray[np.int64]:
-    A = np.asarray(F)
-    if A.ndim != 2 or A.shape[1] != 3 or not np.issubdtype(A.dtype, np.integer):
-        raise ValueError(f"{name} must be an (m,3) integer array, got {A.dtype} {A.shape}")
-    if len(A) and (A.min() < 0 or A.max() >= n):
-        raise ValueError(f"{name} index out of range [0, {n})")
-    return A.astype(np.int64, copy=False)
 
 
 def body_anchors(
@@ -77,9 +71,9 @@ def body_anchors(
     """
     import igl
 
-    P = _points(points, "points")
-    B = _points(body_V, "body_V")
-    F = _faces(body_F, len(B), "body_F")
+    P = validate_points(points, "points")
+    B = validate_points(body_V, "body_V")
+    F = validate_faces(body_F, len(B), "body_F")
     tri = np.zeros(len(P), np.int64)
     C = np.zeros_like(P)
     rest = np.ones(len(P), bool)
@@ -149,7 +143,7 @@ def anchor_points(
     B = np.asarray(body_V, dtype=np.float64)
     if B.ndim not in (2, 3) or B.shape[-1] != 3:
         raise ValueError(f"body_V must be an (n,3) or (T,n,3) array, got shape {B.shape}")
-    F = _faces(body_F, B.shape[-2], "body_F")
+    F = validate_faces(body_F, B.shape[-2], "body_F")
     t = np.asarray(tri, np.int64)
     w = np.asarray(bary, np.float64)
     if t.ndim != 1 or w.shape != (len(t), 3):
@@ -173,8 +167,8 @@ def frame_steps(folds: ArrayLike, anchors: ArrayLike) -> NDArray[np.float64]:
     (T-1,k) float64, cm. A garment that is a Lipschitz function of the pose has steps
     that halve when the shot is sampled twice as finely.
     """
-    V = _points(folds, "folds", ndim=3)
-    B = _points(anchors, "anchors", ndim=3)
+    V = _frames(folds, "folds")
+    B = _frames(anchors, "anchors")
     if V.shape != B.shape or len(V) < 2:
         raise ValueError(
             f"folds and anchors must be the same (T>=2,k,3), got {V.shape}, {B.shape}"
@@ -198,14 +192,6 @@ def step_summary(steps: ArrayLike, q: float = 99.0) -> dict[str, float]:
     }
 
 
-def _areas(X: NDArray, F: NDArray) -> NDArray[np.float64]:
-    a, b, c = X[F[:, 0]], X[F[:, 1]], X[F[:, 2]]
-    if X.shape[1] == 2:
-        u, v = b - a, c - a
-        return 0.5 * np.abs(u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0])
-    return 0.5 * np.linalg.norm(np.cross(b - a, c - a), axis=1)
-
-
 def area_ratios(
     V: ArrayLike, F: ArrayLike, UV: ArrayLike, panel_of_face: ArrayLike
 ) -> NDArray[np.float64]:
@@ -223,8 +209,8 @@ def area_ratios(
     (P,) float64, one ratio per panel id in ``np.unique(panel_of_face)`` order (1: the
     panel has its pattern's area; above 1 stretched, below 1 shrunk).
     """
-    X = _points(V, "V")
-    T = _faces(F, len(X), "F")
+    X = validate_points(V, "V")
+    T = validate_faces(F, len(X), "F")
     U = np.asarray(UV, dtype=np.float64)
     if U.shape != (len(X), 2) or not np.isfinite(U).all():
         raise ValueError(f"UV must be a finite ({len(X)},2) array, got shape {U.shape}")
@@ -232,8 +218,8 @@ def area_ratios(
     if pid.shape != (len(T),):
         raise ValueError(f"panel_of_face must have shape ({len(T)},), got {pid.shape}")
     ids, inv = np.unique(pid, return_inverse=True)
-    a3 = np.bincount(inv, _areas(X, T), len(ids))
-    a2 = np.bincount(inv, _areas(U, T), len(ids))
+    a3 = np.bincount(inv, triangle_areas(X, T), len(ids))
+    a2 = np.bincount(inv, np.abs(signed_areas(T, U)), len(ids))
     return a3 / np.maximum(a2, 1e-300)
 
 
@@ -250,8 +236,8 @@ def edge_ratios(V: ArrayLike, F: ArrayLike, UV: ArrayLike) -> NDArray[np.float64
     (m,3) float64: column e is the edge from corner e to corner e + 1 (mod 3). The row
     maximum is the triangle's longest edge in pattern units (a blade: above 3).
     """
-    X = _points(V, "V")
-    T = _faces(F, len(X), "F")
+    X = validate_points(V, "V")
+    T = validate_faces(F, len(X), "F")
     U = np.asarray(UV, dtype=np.float64)
     if U.shape != (len(X), 2) or not np.isfinite(U).all():
         raise ValueError(f"UV must be a finite ({len(X)},2) array, got shape {U.shape}")
