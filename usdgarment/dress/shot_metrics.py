@@ -68,6 +68,14 @@ def body_anchors(
     (tri, bary): (k,) int64 the closest triangle of each point (an index into body_F),
     (k,3) float64 the barycentric coordinates of the closest point in it (non-negative,
     summing to 1).
+
+    Examples
+    --------
+    >>> BV = np.array([[0.0, 0, 0], [4, 0, 0], [0, 4, 0]])
+    >>> BF = np.array([[0, 1, 2]])
+    >>> tri, bary = body_anchors([[1.0, 1, 2], [3, 0, -1]], BV, BF)
+    >>> tri.tolist(), bary.round(3).tolist()
+    ([0, 0], [[0.5, 0.25, 0.25], [0.25, 0.75, 0.0]])
     """
     import igl
 
@@ -113,7 +121,28 @@ def body_anchors(
 def fold_anchors(dressing) -> tuple[NDArray[np.int64], NDArray[np.float64]]:
     """:func:`body_anchors` of a :class:`usdgarment.dress.Dressing`'s fold vertices at
     rest (``rest_points``), each panel's on the body triangles its part is skinned to
-    (``BodyPart.skin_faces``): the body point under a fold vertex is on its own limb."""
+    (``BodyPart.skin_faces``): the body point under a fold vertex is on its own limb.
+
+    Parameters
+    ----------
+    dressing : a :class:`usdgarment.dress.Dressing` (``rest_points``, ``body``, ``parts``,
+        ``patterns``, ``vertex_offsets`` are read).
+
+    Returns
+    -------
+    (tri, bary) as :func:`body_anchors`, one row per fold vertex.
+
+    Examples
+    --------
+    A stand-in with one panel and no body part falls back to all body triangles:
+
+    >>> from types import SimpleNamespace as NS
+    >>> body = NS(points=np.array([[0.0, 0, 0], [4, 0, 0], [0, 4, 0]]), faces=[[0, 1, 2]])
+    >>> d = NS(body=body, parts=[], patterns=[NS(panel="front")], vertex_offsets=[0, 1],
+    ...        rest_points=np.array([[1.0, 1, 3]]))
+    >>> tri, bary = fold_anchors(d)
+    >>> tri.tolist(), bary.round(3).tolist()
+    ([0], [[0.5, 0.25, 0.25]])"""
     body = dressing.body
     part_of = {p: part for part in dressing.parts for p in part.panels}
     groups = []
@@ -139,6 +168,18 @@ def anchor_points(
     Returns
     -------
     (k,3) or (T,k,3) float64, cm.
+
+    Examples
+    --------
+    The anchors follow the triangle when it moves (here 5 cm up, then 3 poses in x):
+
+    >>> BV = np.array([[0.0, 0, 0], [4, 0, 0], [0, 4, 0]])
+    >>> BF = np.array([[0, 1, 2]])
+    >>> tri, bary = body_anchors([[1.0, 1, 2]], BV, BF)
+    >>> anchor_points(BV + [0, 0, 5], BF, tri, bary).round(3).tolist()
+    [[1.0, 1.0, 5.0]]
+    >>> anchor_points(np.stack([BV, BV + [1, 0, 0], BV + [2, 0, 0]]), BF, tri, bary).shape
+    (3, 1, 3)
     """
     B = np.asarray(body_V, dtype=np.float64)
     if B.ndim not in (2, 3) or B.shape[-1] != 3:
@@ -166,6 +207,16 @@ def frame_steps(folds: ArrayLike, anchors: ArrayLike) -> NDArray[np.float64]:
     -------
     (T-1,k) float64, cm. A garment that is a Lipschitz function of the pose has steps
     that halve when the shot is sampled twice as finely.
+
+    Examples
+    --------
+    Three frames of two vertices over a body sliding 1 cm a frame in x; the second vertex
+    also slides 0.5 cm a frame in y:
+
+    >>> B = np.array([[[t, 0.0, 0], [t, 1, 0]] for t in range(3)])
+    >>> V = B + np.array([[[0, 0, 1.0], [0, 0.5 * t, 1]] for t in range(3)])
+    >>> frame_steps(V, B).round(3).tolist()
+    [[0.0, 0.5], [0.0, 0.5]]
     """
     V = _frames(folds, "folds")
     B = _frames(anchors, "anchors")
@@ -180,7 +231,12 @@ def frame_steps(folds: ArrayLike, anchors: ArrayLike) -> NDArray[np.float64]:
 def step_summary(steps: ArrayLike, q: float = 99.0) -> dict[str, float]:
     """``max_cm`` (over all vertices and frame pairs), ``p<q>_cm`` (the largest, over frame
     pairs, of the q-th percentile over vertices), and the frame pair index of the maximum
-    (``worst_pair``) of a :func:`frame_steps` array."""
+    (``worst_pair``) of a :func:`frame_steps` array.
+
+    Examples
+    --------
+    >>> step_summary([[0.0, 0.5], [0.0, 2.0]], q=50)
+    {'max_cm': 2.0, 'p50_cm': 1.0, 'worst_pair': 1}"""
     S = np.asarray(steps, dtype=np.float64)
     if S.ndim != 2 or S.size == 0:
         raise ValueError(f"steps must be a non-empty (T-1,k) array, got shape {S.shape}")
@@ -208,6 +264,17 @@ def area_ratios(
     -------
     (P,) float64, one ratio per panel id in ``np.unique(panel_of_face)`` order (1: the
     panel has its pattern's area; above 1 stretched, below 1 shrunk).
+
+    Examples
+    --------
+    A unit square pattern in two triangles, one panel per triangle, the posed square
+    stretched 1.5 times in x:
+
+    >>> UV = np.array([[0.0, 0], [1, 0], [1, 1], [0, 1]])
+    >>> F = np.array([[0, 1, 2], [0, 2, 3]])
+    >>> V = np.c_[UV * [1.5, 1.0], np.zeros(4)]
+    >>> area_ratios(V, F, UV, [0, 1]).tolist()
+    [1.5, 1.5]
     """
     X = validate_points(V, "V")
     T = validate_faces(F, len(X), "F")
@@ -235,6 +302,16 @@ def edge_ratios(V: ArrayLike, F: ArrayLike, UV: ArrayLike) -> NDArray[np.float64
     -------
     (m,3) float64: column e is the edge from corner e to corner e + 1 (mod 3). The row
     maximum is the triangle's longest edge in pattern units (a blade: above 3).
+
+    Examples
+    --------
+    The same square stretched 1.5 times in x: the x edge 1.5, the y edge 1, the diagonal
+    sqrt(3.25 / 2):
+
+    >>> UV = np.array([[0.0, 0], [1, 0], [1, 1], [0, 1]])
+    >>> V = np.c_[UV * [1.5, 1.0], np.zeros(4)]
+    >>> edge_ratios(V, [[0, 1, 2]], UV).round(3).tolist()
+    [[1.5, 1.0, 1.275]]
     """
     X = validate_points(V, "V")
     T = validate_faces(F, len(X), "F")
