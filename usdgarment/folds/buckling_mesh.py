@@ -164,6 +164,16 @@ class BucklingModes(NamedTuple):
     P_s, P_d, D_t, N_s : (NV, 3) float64, cm (N_s unit); alpha, beta : (NV,) float64;
     V : (NV, 3) the final smoothed positions (what :meth:`BucklingMesh.evaluate` returns);
     controls : (nr, nc, 3) the control points after the axis-aligned displacement.
+
+    Examples
+    --------
+    One 4 x 4 cm patch compressed to 70 % of its height folds (alpha > 0):
+
+    >>> u, v = np.meshgrid(np.linspace(0, 4, 3), np.linspace(0, 4, 3))
+    >>> rest = np.stack([u, v, np.zeros_like(u)], axis=-1)
+    >>> modes = BucklingMesh(rest, subdiv=2).evaluate_modes(rest * [1, 0.7, 1])
+    >>> modes.V.shape, modes.alpha.shape, bool(modes.alpha.max() > 0)
+    ((25, 3), (25,), True)
     """
 
     V: NDArray[np.float64]
@@ -217,6 +227,25 @@ class BucklingMesh:
     ------
     ValueError naming the argument for a malformed grid, non-finite points or a zero
     rest edge.
+
+    Examples
+    --------
+    A flat 4 x 4 cm sheet, one patch (3 x 3 control points): at rest it stays flat;
+    compressed to 70 % of its height it throws folds about 1.5 cm deep, the same in
+    one :meth:`evaluate_many` pass:
+
+    >>> u, v = np.meshgrid(np.linspace(0, 4, 3), np.linspace(0, 4, 3))
+    >>> rest = np.stack([u, v, np.zeros_like(u)], axis=-1)
+    >>> mesh = BucklingMesh(rest, subdiv=2)
+    >>> mesh.grid_shape, mesh.n_vertices, mesh.faces.shape
+    ((5, 5), 25, (32, 3))
+    >>> float(np.abs(mesh.evaluate(rest)[:, 2]).max())
+    0.0
+    >>> V = mesh.evaluate(rest * [1, 0.7, 1])
+    >>> round(float(np.ptp(V[:, 2])), 2)
+    1.54
+    >>> bool(np.allclose(mesh.evaluate_many(np.stack([rest, rest * [1, 0.7, 1]]))[1], V))
+    True
     """
 
     def __init__(

@@ -127,6 +127,21 @@ def cylinder(
     ------
     ValueError for a non-positive radius or height, parameters out of range, or a
     radius too small for the fabric (Eq. 8).
+
+    Examples
+    --------
+    A 4 cm cotton tube, 10 cm high: at rest it keeps its height and (nearly) its radius;
+    compressed by 0.3 it is 7 cm high:
+
+    >>> from usdgarment.folds import fabric
+    >>> V, F = cylinder(4.0, 10.0, fabric("cotton").lam, subdiv=2)
+    >>> V.shape[1], F.shape[1], round(float(V[:, 1].max()), 3)
+    (3, 3, 10.0)
+    >>> bool(np.allclose(np.hypot(V[:, 0], V[:, 2]), 4.0, atol=0.05))
+    True
+    >>> V, F = cylinder(4.0, 10.0, fabric("cotton").lam, compression=0.3, subdiv=2)
+    >>> round(float(V[:, 1].max() - V[:, 1].min()), 3)
+    7.0
     """
     radius = _finite(radius, "radius")
     height = _finite(height, "height")

@@ -68,6 +68,21 @@ def demo_meshes() -> list[tuple[str, np.ndarray, np.ndarray, tuple]]:
     (T,n,3) for the time-sampled bending; ``faces`` (m,3); ``picture`` the arguments of
     its preview, ``(meshes, view, size)`` for :func:`usdgarment.preview.render` (the tube
     turned so that its folds show).
+
+    Examples
+    --------
+    The fully compressed tube lies flat (its diamonds in one plane, Fig. 7); the bending
+    is sampled at 7 stages:
+
+    >>> demos = {name: (points, faces) for name, points, faces, _ in demo_meshes()}
+    >>> list(demos)  # doctest: +NORMALIZE_WHITESPACE
+    ['fig6_diamond', 'fig6_twist', 'fig7_full_compression', 'fig9_diamond_twist',
+     'fig9_axis_twist', 'fig9_bending']
+    >>> points, faces = demos["fig7_full_compression"]
+    >>> bool(np.ptp(points[:, 1]) < 1e-6), faces.shape[1]
+    (True, 3)
+    >>> demos["fig9_bending"][0].shape[0]
+    7
     """
     lam = fabric(_FABRIC).lam
     R, H = _RADIUS, _HEIGHT

@@ -45,6 +45,14 @@ class Fabric:
     R0 : radius of the measured tube, cm.
     n0 : diamonds observed around it.
     description : free text.
+
+    Examples
+    --------
+    Six diamonds around a 4 cm tube (Eq. 7):
+
+    >>> f = Fabric("poplin", 4.0, 6)
+    >>> round(f.lam, 4)
+    0.2679
     """
 
     name: str
@@ -72,7 +80,13 @@ _ALIASES = {"cotton_shirting": "cotton", "shirting": "cotton", "knit": "jersey"}
 
 
 def fabric_names() -> list[str]:
-    """Names of the known fabrics (built in and registered), sorted."""
+    """Names of the known fabrics (built in and registered), sorted.
+
+    Examples
+    --------
+    >>> {"cotton", "denim", "silk"} <= set(fabric_names())
+    True
+    """
     return sorted(_LIBRARY)
 
 
@@ -82,6 +96,13 @@ def fabric(name: str = DEFAULT_FABRIC) -> Fabric:
     Raises
     ------
     InputError naming the unknown fabric and listing the known ones.
+
+    Examples
+    --------
+    >>> fabric("Shirting").name, fabric("cotton").n0
+    ('cotton', 6)
+    >>> fabric("denim").lam > fabric("silk").lam  # thicker cloth, fewer diamonds
+    True
     """
     key = str(name).strip().lower()
     key = _ALIASES.get(key, key)
@@ -97,6 +118,16 @@ def register_fabric(name: str, R0: float, n0: int, description: str = "") -> Fab
     ------
     ValueError if the name is empty, R0 is not a positive finite number or n0 is not an
     integer >= 2.
+
+    Examples
+    --------
+    >>> f = register_fabric("Doc_Satin", 4.0, 8, "duchess satin")
+    >>> f.name, fabric("doc_satin") == f
+    ('doc_satin', True)
+    >>> register_fabric("doc_satin", 4.0, 1)
+    Traceback (most recent call last):
+    ...
+    ValueError: n0 must be an integer >= 2 (diamonds around), got 1
     """
     key = str(name).strip().lower()
     if not key:
@@ -122,6 +153,15 @@ def load_fabrics(path: str | Path) -> list[Fabric]:
     Raises
     ------
     InputError (naming the file) if the file cannot be read or an entry is malformed.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     path = Path(tmp) / "fabrics.json"
+    ...     _ = path.write_text('{"doc_tweed": {"R0": 4.0, "n0": 3}}')
+    ...     [(f.name, f.n0) for f in load_fabrics(path)]
+    [('doc_tweed', 3)]
     """
     path = Path(path)
     try:
