@@ -37,6 +37,18 @@ def penetration(
     Raises
     ------
     ValueError for malformed arrays or a negative eps.
+
+    Examples
+    --------
+    A 10 cm cube: its centre is 5 cm inside, a point 0.1 cm under a face is within the
+    tolerance, one outside does not count:
+
+    >>> V = [[x, y, z] for x in (0, 10) for y in (0, 10) for z in (0, 10)]
+    >>> F = [[0, 1, 3], [0, 3, 2], [4, 6, 7], [4, 7, 5], [0, 4, 5], [0, 5, 1],
+    ...      [2, 3, 7], [2, 7, 6], [0, 2, 6], [0, 6, 4], [1, 5, 7], [1, 7, 3]]
+    >>> count, deepest = penetration([[5, 5, 5], [5, 5, 9.9], [5, 5, 12]], V, F)
+    >>> count, round(deepest, 3)
+    (1, -5.0)
     """
     P = np.asarray(points, dtype=np.float64)
     if P.ndim != 2 or P.shape[1] != 3 or len(P) == 0 or not np.isfinite(P).all():

@@ -51,7 +51,18 @@ def torso_first(parts: Sequence[str]) -> list[int]:
     """Panel order in which seams attach a panel to the earlier ones: the torso's panels
     first, then the others, each group in pattern order.
 
-    Example: ``torso_first(["arm_l", "torso", "torso"]) == [1, 2, 0]``.
+    Parameters
+    ----------
+    parts : per panel, the name of its body part.
+
+    Returns
+    -------
+    list of the P panel indices, torso panels first.
+
+    Examples
+    --------
+    >>> torso_first(["arm_l", "torso", "torso"])
+    [1, 2, 0]
     """
     return sorted(range(len(parts)), key=lambda i: (parts[i] != "torso", i))
 
@@ -73,8 +84,15 @@ def seam_pairs(
     -------
     list of ``((p, c), (q, d))``: column c of panel p is welded to column d of panel q.
 
-    Example: two (3, 4, 3) grids whose last and first columns coincide give
-    ``[((0, 3), (1, 0))]``.
+    Examples
+    --------
+    Two 3 x 4 grids of 1 cm cells side by side: the first one's last column is the
+    second one's first:
+
+    >>> u, v = np.meshgrid(np.arange(4.0), np.arange(3.0))
+    >>> left = np.stack([u, v, 0 * u], axis=-1)
+    >>> seam_pairs([left, left + [3, 0, 0]], tol=0.1)
+    [((0, 3), (1, 0))]
     """
     cols = []
     for p, R in enumerate(rest):
@@ -120,6 +138,15 @@ def weld_matrix(
     pairs : the welded control columns; the fold meshes' first / last columns follow them.
     grid_shapes : per panel, its fold mesh's (NR, NC) vertex grid.
     vertex_offsets : (P+1,) start of each panel's vertices; n = ``vertex_offsets[-1]``.
+
+    Examples
+    --------
+    Two 3 x 4 vertex grids welded along the first one's last column: vertex 3 (row 0,
+    column 3 of the first) and vertex 12 (row 0, column 0 of the second) average:
+
+    >>> W = weld_matrix([((0, 3), (1, 0))], [(3, 4), (3, 4)], np.array([0, 12, 24]))
+    >>> W.shape, W[3].nonzero()[1].tolist(), W[3].data.tolist()
+    ((24, 24), [3, 12], [0.5, 0.5])
     """
     n = int(vertex_offsets[-1])
     rows, cols = [], []
@@ -149,7 +176,10 @@ def border_polylines(grid_shape: tuple[int, int], offset: int) -> list[NDArray[n
     """Vertex index sequences of the four border lines (first row, last row, first
     column, last column) of a (NR, NC) vertex grid whose vertices start at ``offset``.
 
-    Example: ``border_polylines((2, 3), 10)[0]`` is ``[10, 11, 12]``.
+    Examples
+    --------
+    >>> [line.tolist() for line in border_polylines((2, 3), 10)]
+    [[10, 11, 12], [13, 14, 15], [10, 13], [12, 15]]
     """
     NR, NC = grid_shape
     g = offset + np.arange(NR * NC).reshape(NR, NC)
@@ -187,6 +217,25 @@ def attach_matrix(
     (n, n) csr matrix whose row of an attached vertex holds the two weights of its line
     segment's ends, and 1 on the diagonal for every other vertex; None when no vertex
     is attached.
+
+    Examples
+    --------
+    A 3 x 3 "torso" grid (1 cm cells) and an "arm" grid whose first row, sewn to the
+    torso, lies 0.05 cm above the torso's last row: that row follows the torso's.
+
+    >>> from types import SimpleNamespace as NS
+    >>> u, v = np.meshgrid(np.arange(3.0), np.arange(3.0))
+    >>> torso = np.stack([u, v, 0 * u], axis=-1).reshape(-1, 3)
+    >>> V0 = np.concatenate([torso, torso + [0, 2.05, 0]])
+    >>> uv = np.concatenate([torso[:, :2], torso[:, :2]])
+    >>> patterns = [
+    ...     NS(name="torso", border_partner=lambda q: np.full(len(q), "")),
+    ...     NS(name="arm", border_partner=lambda q: np.where(q[:, 1] == 0, "torso", "")),
+    ... ]
+    >>> A = attach_matrix(V0, 0.5, ["torso", "arm"], patterns, [(3, 3), (3, 3)],
+    ...                   np.array([0, 9, 18]), uv)
+    >>> A[9].nonzero()[1].tolist(), (A @ V0)[9:12, 1].round(3).tolist()
+    ([6], [2.0, 2.0, 2.0])
     """
     order = torso_first(parts)
     name_of = [pt.name for pt in patterns]
@@ -263,6 +312,15 @@ def seam_operator(
         torso), or None when there is no seam.
     attached : (n,) bool, the border vertices that follow another panel's border.
     w2 : (n,) float64, the sum of the squared weights of each row of S (1 without S).
+
+    Examples
+    --------
+    Welds only (no attachment): S is the weld matrix, two welded vertices have w2 0.5:
+
+    >>> W = weld_matrix([((0, 3), (1, 0))], [(3, 4), (3, 4)], np.array([0, 12, 24]))
+    >>> S, attached, w2 = seam_operator(W, None, 24)
+    >>> S is W, bool(attached.any()), w2[[0, 3, 12]].tolist()
+    (True, False, [1.0, 0.5, 0.5])
     """
     attached = np.zeros(n, bool) if attach is None else attach.diagonal() != 1.0
     if attach is not None:
@@ -287,7 +345,26 @@ def welded(
     1 / sum(w^2) so that it gets all of it back (0 where its own push is 0: the result
     is a continuous function of D).
 
-    Example: without seams, ``welded(D, None, ...)`` is D.
+    Parameters
+    ----------
+    D : (n, 3) float, displacements of the fold vertices, cm.
+    S, attached, w2 : :func:`seam_operator`.
+
+    Returns
+    -------
+    (n, 3) float64, cm (D itself when S is None).
+
+    Examples
+    --------
+    A push of 1 cm on one of two welded vertices moves both by half of it:
+
+    >>> W = weld_matrix([((0, 3), (1, 0))], [(3, 4), (3, 4)], np.array([0, 12, 24]))
+    >>> D = np.zeros((24, 3))
+    >>> D[3] = [1.0, 0, 0]
+    >>> welded(D, *seam_operator(W, None, 24))[[3, 12]].tolist()
+    [[0.5, 0.0, 0.0], [0.5, 0.0, 0.0]]
+    >>> welded(D, None, np.zeros(24, bool), np.ones(24)) is D
+    True
     """
     if S is None:
         return D
@@ -329,9 +406,15 @@ def seam_falloff(
     -------
     (n, n) csr matrix, n = ``vertex_offsets[-1]``; rows sum to at most 1.
 
-    Example: with ``E = seam_falloff([(3, 3)], np.array([0, 9]), 2.0)``, ``E[4]`` (the
-    centre vertex) sums to 0.5 over the eight border vertices, edge neighbours weighing
-    (1 - 1/2)^2 and corners (1 - sqrt(2)/2)^2; a border vertex's row sums to 1.
+    Examples
+    --------
+    On a 3 x 3 grid with reach 2, the centre vertex (one step from the border) gets half
+    of its border's displacement over the eight border vertices (edge neighbours weigh
+    (1 - 1/2)^2, corners (1 - sqrt(2)/2)^2); a border vertex gets all of its own:
+
+    >>> E = seam_falloff([(3, 3)], np.array([0, 9]), 2.0)
+    >>> round(float(E[4].sum()), 3), round(float(E[0].sum()), 3), E[4].nnz
+    (0.5, 1.0, 8)
     """
     if not reach > 0:
         raise ValueError(f"reach must be > 0 grid steps, got {reach!r}")

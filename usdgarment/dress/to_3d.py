@@ -42,6 +42,22 @@ def lift_control_grid(pattern: Pattern, uv: ArrayLike) -> NDArray[np.float64]:
     Raises
     ------
     ValueError if ``uv`` is not finite or its last axis is not 2.
+
+    Examples
+    --------
+    A 2 x 1 cm strip folded at right angles along u = 1: the second square stands up in
+    +z. A point past the strip's end maps to its border:
+
+    >>> from usdgarment.patterns.pattern import Pattern
+    >>> UV = np.array([[0.0, 0], [1, 0], [2, 0], [0, 1], [1, 1], [2, 1]])
+    >>> V = np.array([[0.0, 0, 0], [1, 0, 0], [1, 0, 1], [0, 1, 0], [1, 1, 0], [1, 1, 1]])
+    >>> F = np.array([[0, 1, 4], [0, 4, 3], [1, 2, 5], [1, 5, 4]])
+    >>> strip = Pattern("strip", 0, UV, F, V, np.arange(6), np.arange(4),
+    ...                 (np.array([0, 1, 2, 5, 4, 3]),), ())
+    >>> lift_control_grid(strip, [[0.5, 0.5], [1.5, 0.5], [2.5, 0.5]]).round(3).tolist()
+    [[0.5, 0.5, 0.0], [1.0, 0.5, 0.5], [1.0, 0.5, 1.0]]
+    >>> lift_control_grid(strip, np.full((3, 4, 2), 0.5)).shape
+    (3, 4, 3)
     """
     Q = np.asarray(uv, dtype=np.float64)
     if Q.ndim < 1 or Q.shape[-1] != 2 or not np.isfinite(Q).all():
