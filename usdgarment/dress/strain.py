@@ -42,7 +42,21 @@ PUSH_STEPS = 3
 class StrainConstraints(NamedTuple):
     """Step 2b's constraints: ``|X[a[e]] - X[b[e]]| <= limit[e]`` for E constraints on
     n control points; ``inc`` (n, E) their signed incidence, ``matrix`` (n, n) csc the
-    global step's ``inc inc^T + ANCHOR I``."""
+    global step's ``inc inc^T + ANCHOR I``.
+
+    Examples
+    --------
+    One 3 x 3 grid of 2 cm cells: its 12 threads may stretch to 2.2 cm:
+
+    >>> from types import SimpleNamespace as NS
+    >>> u, v = np.meshgrid([0.0, 2, 4], [0.0, 2, 4])
+    >>> uv = np.stack([u, v], axis=-1)
+    >>> C0 = np.c_[uv.reshape(-1, 2), np.zeros(9)]
+    >>> grid = NS(shape=(3, 3), uv=uv, part="torso")
+    >>> K = strain_constraints(C0, [grid], [NS(name="front")], np.array([0, 9]), [], 0.5, 1.1)
+    >>> len(K.a), float(K.limit.max()), K.inc.shape, K.matrix.shape
+    (12, 2.2, (9, 12), (9, 9))
+    """
 
     a: NDArray[np.int64]
     b: NDArray[np.int64]
@@ -73,6 +87,23 @@ def strain_constraints(
         ``SEAM_REACH * 2 * weld_tol`` of it at rest.
     stretch_limit : times the pattern length (or the rest length, where the rest
         push-out already made the edge longer) a grid edge may reach.
+
+    Returns
+    -------
+    :class:`StrainConstraints` over the n = ``len(C0)`` control points.
+
+    Examples
+    --------
+    One panel, no seam: a constraint per grid edge, limited to 1.1 times its length:
+
+    >>> from types import SimpleNamespace as NS
+    >>> u, v = np.meshgrid([0.0, 2, 4], [0.0, 2, 4])
+    >>> uv = np.stack([u, v], axis=-1)
+    >>> C0 = np.c_[uv.reshape(-1, 2), np.zeros(9)]
+    >>> grid = NS(shape=(3, 3), uv=uv, part="torso")
+    >>> K = strain_constraints(C0, [grid], [NS(name="front")], np.array([0, 9]), [], 0.5, 1.1)
+    >>> sorted(set(K.limit.round(3).tolist()))
+    [2.2]
     """
     a_list, b_list, lim = [], [], []
     grid_idx = []
@@ -164,6 +195,32 @@ def limit_strain(
     After each of the last ``PUSH_STEPS`` steps, the push out of the body, in rest space
     through each point's own transform. A fixed number of Lipschitz maps: the result is
     a Lipschitz function of the pose, with no threshold that switches.
+
+    Returns
+    -------
+    (n, 3) float64, the strain-limited control points, cm.
+
+    Examples
+    --------
+    A 3 x 3 grid of 2 cm cells skinned to twice its width (identity transforms, no push)
+    is pulled back to about the limit, 1.1 times its threads' length; a compressed one
+    is left as it is:
+
+    >>> from scipy.sparse.linalg import splu
+    >>> from types import SimpleNamespace as NS
+    >>> u, v = np.meshgrid([0.0, 2, 4], [0.0, 2, 4])
+    >>> uv = np.stack([u, v], axis=-1)
+    >>> C0 = np.c_[uv.reshape(-1, 2), np.zeros(9)]
+    >>> grid = NS(shape=(3, 3), uv=uv, part="torso")
+    >>> K = strain_constraints(C0, [grid], [NS(name="front")], np.array([0, 9]), [], 0.5, 1.1)
+    >>> L, t = np.tile(np.eye(3), (9, 1, 1)), np.zeros((9, 3))
+    >>> solve, no_push = splu(K.matrix).solve, np.zeros_like
+    >>> X = limit_strain(C0 * [2, 1, 1], L, t, L, K, solve, 20, no_push)
+    >>> round(float(np.linalg.norm(X[K.a] - X[K.b], axis=1).max() / 2), 2)
+    1.1
+    >>> X = limit_strain(C0 * [0.8, 1, 1], L, t, L, K, solve, 5, no_push)
+    >>> bool(np.allclose(X, C0 * [0.8, 1, 1]))
+    True
     """
     a, b, lim, inc = constraints.a, constraints.b, constraints.limit, constraints.inc
     anchor = ANCHOR * C
