@@ -34,7 +34,6 @@ MISSING = {
     "usdgarment.develop.local_fit": {"LocalFit", "local_fit"},
     "usdgarment.develop.tradeoff_plot": {"plot_tradeoff"},
     "usdgarment.develop.transform": {"Transformed", "transform_triangles"},
-    "usdgarment.dress.body_parts": {"BodyPart", "body_parts"},
     "usdgarment.dress.collisions": {
         "capped",
         "exact_pass",
@@ -44,7 +43,6 @@ MISSING = {
         "rest_push",
         "smooth_amount",
     },
-    "usdgarment.dress.control_mesh": {"ControlGrid", "fit_control_mesh"},
     "usdgarment.dress.pose": {"Dressing"},
     "usdgarment.editor.server": {"serve"},
     "usdgarment.farm.dask_bake": {"bake_chunk", "bake_on_dask"},

@@ -67,6 +67,12 @@ class BodyPart:
     joints : joint indices whose bones define the axis.
     skin_faces : indices of the body triangles the part's garment takes skin weights from
         (rule 4 of the module docstring); None for all of them.
+
+    Examples
+    --------
+    >>> part = BodyPart("torso", (0, 1), np.array([0.0, 1.0, 0.0]), (1, 4))
+    >>> part.name, part.panels, part.axis.tolist(), part.skin_faces is None
+    ('torso', (0, 1), [0.0, 1.0, 0.0], True)
     """
 
     name: str
@@ -152,6 +158,26 @@ def body_parts(
     ValueError if the garment has no faces.
     InputError (naming the body's file and Skeleton prim) for a bad joint map or a
     skeleton without a limb that a panel needs.
+
+    Examples
+    --------
+    On the capsule test body, a square across the chest and a small patch on the
+    left forearm: the first is the torso's (axis +Y), the second the left arm's, whose
+    axis points from the hand up to the shoulder (-X, +Y in the A pose). Each part
+    takes skin weights from a subset of the body triangles:
+
+    >>> from usdgarment.body.capsule import capsule_body
+    >>> def square(c, half):
+    ...     return np.array(c) + np.array([[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0]]) * half
+    >>> body = capsule_body()
+    >>> V = np.concatenate([square([0, 120, 14], 10.0), square([45, 111, 7], 2.0)])
+    >>> F = np.array([[0, 1, 2], [0, 2, 3], [4, 5, 6], [4, 6, 7]])
+    >>> garment = GarmentMesh(V, F, np.array([0, 0, 1, 1]), ("front", "sleeve_left"))
+    >>> parts = body_parts(garment, body)
+    >>> [(p.name, p.panels, p.axis.round(3).tolist()) for p in parts]
+    [('torso', (0,), [0.0, 1.0, 0.0]), ('arm_l', (1,), [-0.707, 0.707, 0.0])]
+    >>> all(0 < len(p.skin_faces) < len(body.faces) for p in parts)
+    True
     """
     if len(garment.F) == 0:
         raise ValueError("garment has no faces")

@@ -91,6 +91,21 @@ class ControlGrid:
     radius : the part's global radius R (cm) used in Eq. 8.
     closed : whether the part's panels close around the body (2 pi R = sum l).
     axis2 : (2,) unit direction of the part's axis in the pattern.
+
+    Examples
+    --------
+    The grid of a 20 x 30 cm front-only panel (see :func:`fit_control_mesh`):
+
+    >>> from usdgarment.dress import BodyPart
+    >>> from usdgarment.folds import fabric
+    >>> UV = np.array([[0.0, 0], [20, 0], [20, 30], [0, 30]])
+    >>> front = Pattern("front", 0, UV, np.array([[0, 1, 2], [0, 2, 3]]), np.c_[UV, np.zeros(4)],
+    ...                 np.arange(4), np.arange(2), (np.arange(4),), ())
+    >>> torso = BodyPart("torso", (0,), np.array([0.0, 1.0, 0.0]), (1, 4))
+    >>> (grid,) = fit_control_mesh([front], [torso], fabric("cotton").lam,
+    ...                            closed={"torso": False})
+    >>> grid.shape == grid.uv.shape[:2], grid.name, grid.part, grid.axis2.round(3).tolist()
+    (True, 'front', 'torso', [0.0, 1.0])
     """
 
     panel: int
@@ -321,6 +336,25 @@ def fit_control_mesh(
     ------
     ValueError if a pattern's panel is in no part, lam is not positive, or a part is too
     thin for the fabric (Eq. 8 gives n < 2).
+
+    Examples
+    --------
+    A flat 20 x 30 cm front-only panel of the torso in cotton: open, pi R = 20 cm gives
+    R = 6.37 cm and Eq. 8 n = 6 diamonds around, so 3 patches (7 control columns)
+    across; the grid spans the pattern, rows bottom to top:
+
+    >>> from usdgarment.dress import BodyPart
+    >>> from usdgarment.folds import fabric
+    >>> UV = np.array([[0.0, 0], [20, 0], [20, 30], [0, 30]])
+    >>> front = Pattern("front", 0, UV, np.array([[0, 1, 2], [0, 2, 3]]), np.c_[UV, np.zeros(4)],
+    ...                 np.arange(4), np.arange(2), (np.arange(4),), ())
+    >>> torso = BodyPart("torso", (0,), np.array([0.0, 1.0, 0.0]), (1, 4))
+    >>> (grid,) = fit_control_mesh([front], [torso], fabric("cotton").lam,
+    ...                            closed={"torso": False})
+    >>> grid.shape, grid.n_around, grid.n_panel, round(grid.radius, 2), grid.closed
+    ((35, 7), 6, 3, 6.37, False)
+    >>> grid.uv.min(axis=(0, 1)).round(3).tolist(), grid.uv.max(axis=(0, 1)).round(3).tolist()
+    ([0.0, 0.0], [20.0, 30.0])
     """
     if not (np.isfinite(lam) and lam > 0):
         raise ValueError(f"lam must be a positive number (cm^0.5), got {lam!r}")
