@@ -16,9 +16,13 @@ MODULES = ["usdgarment"] + sorted(
 )
 
 # Modules whose examples build the mannequin's distance field, a whole garment or every
-# folds demo (seconds each).
+# folds demo, or bake frames of a processed garment (seconds each).
 SLOW = {
     "usdgarment.api",
+    "usdgarment.approved",
+    "usdgarment.bake",
+    "usdgarment.farm.dask_bake",
+    "usdgarment.farm.opencue_job",
     "usdgarment.sketch.mirror",
     "usdgarment.sketch.sketch_garment",
     "usdgarment.usd.folds_demo",
@@ -28,8 +32,6 @@ SLOW = {
 # prints the table as it stands). A name that gains one must leave this list (the test
 # says so); a new public name must come with its example.
 MISSING = {
-    "usdgarment.approved": {"ApprovedGarment", "garment_of_input", "load_garment"},
-    "usdgarment.bake": {"assemble", "bake"},
     "usdgarment.develop.glue": {"Glue", "glue"},
     "usdgarment.develop.local_fit": {"LocalFit", "local_fit"},
     "usdgarment.develop.tradeoff_plot": {"plot_tradeoff"},
@@ -45,8 +47,6 @@ MISSING = {
     },
     "usdgarment.dress.pose": {"Dressing"},
     "usdgarment.editor.server": {"serve"},
-    "usdgarment.farm.dask_bake": {"bake_chunk", "bake_on_dask"},
-    "usdgarment.farm.opencue_job": {"opencue_job"},
     "usdgarment.flatten.abf": {"ABFInfo", "abf", "true_size"},
     "usdgarment.patterns.dxf": {"write_dxf"},
     "usdgarment.patterns.nesting": {"Marker", "nest"},

@@ -39,6 +39,21 @@ class ApprovedGarment:
     source : the file it was read from (a dressing layer, or the input it was made from).
     changed_code : the usdgarment modules whose source changed since the dressing layer
         was written (:func:`usdgarment.usd.dressing.changed_code`); empty when none did.
+
+    Examples
+    --------
+    The frames of a range are the indices of the mannequin's pose time codes in it
+    (here a stand-in dressing whose body has time codes 0 to 9):
+
+    >>> from types import SimpleNamespace as NS
+    >>> body = NS(times=np.arange(10.0), file="body.usda", skeleton_prim="/Body/Skel")
+    >>> garment = ApprovedGarment(NS(body=body), {}, "dressing.usdc")
+    >>> garment.frame_indices((2, 4)).tolist(), len(garment.times)
+    ([2, 3, 4], 10)
+    >>> garment.frame_indices((20, 24))
+    Traceback (most recent call last):
+    ...
+    usdgarment.errors.InputError: ...no pose time code of the mannequin lies in 20-24...
     """
 
     dressing: object
@@ -143,6 +158,22 @@ def load_garment(path: Path, *, progress: Progress | None = None) -> ApprovedGar
     InputError
         No recorded garment, its input stage gone, or a mannequin whose rest mesh is no
         longer the one the garment was fitted to.
+
+    Examples
+    --------
+    The garment ``process`` approved, read back and posed for two frames (one layer
+    each), without running sketch, develop or flatten again:
+
+    >>> import tempfile
+    >>> import usdgarment as ug
+    >>> with tempfile.TemporaryDirectory() as out:
+    ...     _ = ug.process(ug.example("bra"), out, iterations=2, quiet=True)
+    ...     garment = load_garment(Path(out) / "scene.usda")
+    ...     names = [f.name for f in garment.bake([0, 1], Path(out) / "frames")]
+    >>> Path(garment.source).name, garment.settings["iterations"], garment.changed_code
+    ('dressing.usdc', 2, ())
+    >>> names
+    ['folds.0000.usdc', 'folds.0001.usdc']
     """
     from usdgarment.body import cached_distance_field
     from usdgarment.pipeline import cache_dir
@@ -204,7 +235,29 @@ def garment_of_input(
     progress: Progress | None = None,
 ) -> ApprovedGarment:
     """Run sketch, develop and flatten on a raw input stage and set up its Dressing, as
-    ``process`` does (what ``bake INPUT`` poses)."""
+    ``process`` does (what ``bake INPUT`` poses).
+
+    Parameters
+    ----------
+    input_path : the input stage (None: the bundled skirt).
+    iterations, sketch, fabric, folds : as for ``process``.
+    progress : where the stages are reported (default: quiet).
+
+    Returns
+    -------
+    :class:`ApprovedGarment` whose ``source`` is the input stage.
+
+    Raises
+    ------
+    InputError for a bad input stage or option.
+
+    Examples
+    --------
+    >>> import usdgarment as ug
+    >>> garment = garment_of_input(ug.example("bra"), iterations=2)
+    >>> Path(garment.source).name, len(garment.times), garment.dressing.pose(0).shape[1]
+    ('bra.usda', 10, 3)
+    """
     from usdgarment.pipeline import run
     from usdgarment.products import check_folds, dressing_of, patterns_of, settings_of
 

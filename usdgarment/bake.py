@@ -97,6 +97,27 @@ def bake(
     chunks of ``chunk`` frames over an embedded Dask cluster of that many processes / the
     Dask scheduler at that address (:func:`usdgarment.farm.bake_on_dask`); neither: bake
     in this process. The frames are the same bytes either way.
+
+    Returns
+    -------
+    The frame layers (``folds.0003.usdc``...), in frame order.
+
+    Raises
+    ------
+    InputError for a bad input, frame range or option, or options that differ from
+    those a process output recorded.
+
+    Examples
+    --------
+    Three frames of a raw input stage (processed first, quickly: 2 iterations):
+
+    >>> import tempfile
+    >>> import usdgarment as ug
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     files = bake(ug.example("bra"), Path(tmp), (0, 2), iterations=2, quiet=True)
+    ...     names = [f.name for f in files]
+    >>> names
+    ['folds.0000.usdc', 'folds.0001.usdc', 'folds.0002.usdc']
     """
     progress = Progress(quiet=quiet)
     folds = dict(folds or {})
@@ -188,7 +209,30 @@ def assemble(
 ) -> Path:
     """Join the per-frame layers of ``folder`` into value clips at ``out_path``
     (default ``folder/folds.usda``). ``frames``: the range that must all be there (every
-    whole frame in it; default: those found)."""
+    whole frame in it; default: those found).
+
+    Returns
+    -------
+    The clips layer written.
+
+    Raises
+    ------
+    InputError when ``folder`` holds no frame or misses one of ``frames``.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> import usdgarment as ug
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     _ = bake(ug.example("bra"), Path(tmp), (0, 2), iterations=2, quiet=True)
+    ...     name = assemble(Path(tmp), quiet=True, frames=(0, 2)).name
+    ...     try:
+    ...         assemble(Path(tmp), quiet=True, frames=(0, 3))
+    ...     except InputError as error:
+    ...         missing = str(error).startswith("frames 3 are missing")
+    >>> name, missing
+    ('folds.usda', True)
+    """
     from usdgarment.usd.clips import assemble_clips
 
     folder = Path(folder)

@@ -65,7 +65,20 @@ def chunks_of(frames: Sequence[float], chunk: int) -> list[tuple[float, float]]:
 def bake_chunk(source, first: float, last: float, outdir: str) -> list[str]:
     """One Dask task: bake the pose time codes in ``first``-``last`` of ``source`` (the
     path of a recorded garment, or an :class:`usdgarment.approved.ApprovedGarment`) into
-    ``outdir``; the files written."""
+    ``outdir``; the files written.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> import usdgarment as ug
+    >>> from usdgarment.approved import garment_of_input
+    >>> garment = garment_of_input(ug.example("bra"), iterations=2)
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     files = bake_chunk(garment, 3, 4, tmp)
+    ...     names = [Path(f).name for f in files]
+    >>> names
+    ['folds.0003.usdc', 'folds.0004.usdc']
+    """
     with _LOCK:
         if isinstance(source, ApprovedGarment):
             garment = source
@@ -114,6 +127,22 @@ def bake_on_dask(
     InputError
         A malformed or unreachable scheduler address, a scheduler no worker joins, or
         ``workers`` below 1.
+
+    Examples
+    --------
+    Two frames on a local cluster of one worker process, the same bytes as baked in
+    this process:
+
+    >>> import tempfile
+    >>> import usdgarment as ug
+    >>> from usdgarment.approved import garment_of_input
+    >>> garment = garment_of_input(ug.example("bra"), iterations=2)
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     files = bake_on_dask(garment, [3.0, 4.0], Path(tmp) / "dask", workers=1)
+    ...     here = garment.bake([3, 4], Path(tmp) / "here")
+    ...     same = [a.read_bytes() == b.read_bytes() for a, b in zip(files, here)]
+    >>> [f.name for f in files], same
+    (['folds.0003.usdc', 'folds.0004.usdc'], [True, True])
     """
     progress = progress or Progress(quiet=True)
     outdir = Path(outdir).resolve()

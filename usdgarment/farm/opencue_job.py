@@ -67,6 +67,22 @@ def opencue_job(
     InputError
         No recorded garment at ``scene``, frames that are not the mannequin's time codes,
         a chunk below 1, or (``submit``) no Cuebot reachable.
+
+    Examples
+    --------
+    The job of frames 0-3 of a processed garment in chunks of 2: a bake layer whose
+    tasks the render nodes give their chunk's range, and an assemble layer:
+
+    >>> import tempfile
+    >>> import usdgarment as ug
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     _ = ug.process(ug.example("bra"), Path(tmp) / "out", iterations=2, quiet=True)
+    ...     job = opencue_job(Path(tmp) / "out" / "scene.usda", (0, 3), 2, Path(tmp) / "job.xml")
+    ...     spec = job.read_text()
+    >>> spec.startswith("<?xml"), spec.count("<layer "), "#FRAME_START#-#FRAME_END#" in spec
+    (True, 2, True)
+    >>> "assemble" in spec and "<chunk>2</chunk>" in spec
+    True
     """
     progress = progress or Progress(quiet=True)
     scene = Path(scene)
