@@ -46,7 +46,6 @@ MISSING = {
         "smooth_amount",
     },
     "usdgarment.dress.pose": {"Dressing"},
-    "usdgarment.editor.server": {"serve"},
     "usdgarment.flatten.abf": {"ABFInfo", "abf", "true_size"},
     "usdgarment.patterns.dxf": {"write_dxf"},
     "usdgarment.patterns.nesting": {"Marker", "nest"},

@@ -209,7 +209,44 @@ def serve(
     sketch: str | None = None,
     quiet: bool = False,
 ) -> None:
-    """Open ``stage`` in the editor and serve it until interrupted (Ctrl+C)."""
+    """Open ``stage`` in the editor and serve it until interrupted (Ctrl+C).
+
+    Prints the editor's URL on stdout once listening (and, unless ``quiet``, a line on
+    stderr); on return the server and the session are closed.
+
+    Parameters
+    ----------
+    stage : the stage to edit (its body, and its sketch if it has one).
+    host, port : the address to listen on (port 0: a free one).
+    sketch : the sketch prim to edit when the stage has several.
+    quiet : no line on stderr.
+
+    Raises
+    ------
+    InputError when the stage cannot be opened or the address cannot be listened on.
+
+    Examples
+    --------
+    ``serve`` blocks until interrupted, so this only shows the refusal of a port another
+    socket already listens on (the session it opened is closed again):
+
+    >>> import os, socket, tempfile
+    >>> from usdgarment.body import capsule_body
+    >>> from usdgarment.usd import write_body_stage
+    >>> folder = tempfile.TemporaryDirectory()
+    >>> stage = os.path.join(folder.name, "body.usda")
+    >>> _ = write_body_stage(stage, capsule_body())
+    >>> busy = socket.socket()
+    >>> busy.bind(("127.0.0.1", 0))
+    >>> busy.listen()
+    >>> try:
+    ...     serve(stage, port=busy.getsockname()[1], quiet=True)
+    ... except InputError as error:
+    ...     print(str(error).startswith("cannot listen on 127.0.0.1:"))
+    True
+    >>> busy.close()
+    >>> folder.cleanup()
+    """
     session = EditSession(stage, sketch)
     try:
         server = make_server(session, host, port)
