@@ -252,8 +252,14 @@ def local_worker_environ() -> dict:
     """The environment Dask's nanny gives the local cluster's worker processes: Dask's own
     (``OMP_NUM_THREADS=1`` and the like: one single-threaded process per core) without
     ``MALLOC_TRIM_THRESHOLD_``, which turns off glibc's adaptive mmap threshold, so that
-    every array over 128 KB the posing makes is mapped and faulted in afresh (posing
-    15-30 % slower in 6 of 7 interleaved A/B rounds, see docs/farm.md)."""
+    every array over 128 KB the posing makes is mapped and faulted in afresh, which slows
+    the posing down (figures in docs/farm.md).
+
+    Examples
+    --------
+    >>> "MALLOC_TRIM_THRESHOLD_" in local_worker_environ()
+    False
+    """
     import dask
     import distributed  # noqa: F401  (defines Dask's distributed config)
 
