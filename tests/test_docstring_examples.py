@@ -16,9 +16,13 @@ MODULES = ["usdgarment"] + sorted(
 )
 
 # Modules whose examples build the mannequin's distance field, a whole garment or every
-# folds demo (seconds each).
+# folds demo, or bake frames of a processed garment (seconds each).
 SLOW = {
     "usdgarment.api",
+    "usdgarment.approved",
+    "usdgarment.bake",
+    "usdgarment.farm.dask_bake",
+    "usdgarment.farm.opencue_job",
     "usdgarment.sketch.mirror",
     "usdgarment.sketch.sketch_garment",
     "usdgarment.usd.folds_demo",
@@ -28,35 +32,16 @@ SLOW = {
 # prints the table as it stands). A name that gains one must leave this list (the test
 # says so); a new public name must come with its example.
 MISSING = {
-    "usdgarment.approved": {"ApprovedGarment", "garment_of_input", "load_garment"},
-    "usdgarment.bake": {"assemble", "bake"},
-    "usdgarment.dress.body_parts": {"BodyPart", "body_parts"},
-    "usdgarment.dress.control_mesh": {"ControlGrid", "fit_control_mesh"},
-    "usdgarment.dress.penetration": {"penetration"},
+    "usdgarment.dress.collisions": {
+        "capped",
+        "exact_pass",
+        "field_push",
+        "posed_pass",
+        "ramp",
+        "rest_push",
+        "smooth_amount",
+    },
     "usdgarment.dress.pose": {"Dressing"},
-    "usdgarment.dress.shot_metrics": {
-        "anchor_points",
-        "area_ratios",
-        "body_anchors",
-        "edge_ratios",
-        "fold_anchors",
-        "frame_steps",
-        "step_summary",
-    },
-    "usdgarment.dress.to_3d": {"lift_control_grid"},
-    "usdgarment.editor.server": {"serve"},
-    "usdgarment.farm.dask_bake": {"bake_chunk", "bake_on_dask"},
-    "usdgarment.farm.opencue_job": {"opencue_job"},
-    "usdgarment.folds.buckling_mesh": {"BucklingMesh", "BucklingModes"},
-    "usdgarment.folds.cylinder": {"cylinder"},
-    "usdgarment.folds.demo": {"demo_meshes"},
-    "usdgarment.folds.fabrics": {
-        "Fabric",
-        "fabric",
-        "fabric_names",
-        "load_fabrics",
-        "register_fabric",
-    },
 }
 
 

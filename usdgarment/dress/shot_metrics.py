@@ -23,6 +23,8 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from usdgarment.geometry import signed_areas, triangle_areas, validate_faces, validate_points
+
 __all__ = [
     "anchor_points",
     "area_ratios",
@@ -34,21 +36,13 @@ __all__ = [
 ]
 
 
-def _points(P: ArrayLike, name: str, ndim: int = 2) -> NDArray[np.float64]:
+def _frames(P: ArrayLike, name: str) -> NDArray[np.float64]:
+    """``P`` as a finite (T,k,3) float64 array of T frames of k points."""
     A = np.asarray(P, dtype=np.float64)
-    if A.ndim != ndim or A.shape[-1] != 3 or not np.isfinite(A).all():
-        shape = "(k,3)" if ndim == 2 else "(T,k,3)"
-        raise ValueError(f"{name} must be a finite {shape} array, got shape {A.shape}")
+    if A.ndim != 3 or A.shape[-1] != 3:
+        raise ValueError(f"{name} must be a (T,k,3) array of frames, got shape {A.shape}")
+    validate_points(A.reshape(-1, 3), name)
     return A
-
-
-def _faces(F: ArrayLike, n: int, name: str = "faces") -> NDArray[np.int64]:
-    A = np.asarray(F)
-    if A.ndim != 2 or A.shape[1] != 3 or not np.issubdtype(A.dtype, np.integer):
-        raise ValueError(f"{name} must be an (m,3) integer array, got {A.dtype} {A.shape}")
-    if len(A) and (A.min() < 0 or A.max() >= n):
-        raise ValueError(f"{name} index out of range [0, {n})")
-    return A.astype(np.int64, copy=False)
 
 
 def body_anchors(
@@ -74,12 +68,20 @@ def body_anchors(
     (tri, bary): (k,) int64 the closest triangle of each point (an index into body_F),
     (k,3) float64 the barycentric coordinates of the closest point in it (non-negative,
     summing to 1).
+
+    Examples
+    --------
+    >>> BV = np.array([[0.0, 0, 0], [4, 0, 0], [0, 4, 0]])
+    >>> BF = np.array([[0, 1, 2]])
+    >>> tri, bary = body_anchors([[1.0, 1, 2], [3, 0, -1]], BV, BF)
+    >>> tri.tolist(), bary.round(3).tolist()
+    ([0, 0], [[0.5, 0.25, 0.25], [0.25, 0.75, 0.0]])
     """
     import igl
 
-    P = _points(points, "points")
-    B = _points(body_V, "body_V")
-    F = _faces(body_F, len(B), "body_F")
+    P = validate_points(points, "points")
+    B = validate_points(body_V, "body_V")
+    F = validate_faces(body_F, len(B), "body_F")
     tri = np.zeros(len(P), np.int64)
     C = np.zeros_like(P)
     rest = np.ones(len(P), bool)
@@ -119,7 +121,28 @@ def body_anchors(
 def fold_anchors(dressing) -> tuple[NDArray[np.int64], NDArray[np.float64]]:
     """:func:`body_anchors` of a :class:`usdgarment.dress.Dressing`'s fold vertices at
     rest (``rest_points``), each panel's on the body triangles its part is skinned to
-    (``BodyPart.skin_faces``): the body point under a fold vertex is on its own limb."""
+    (``BodyPart.skin_faces``): the body point under a fold vertex is on its own limb.
+
+    Parameters
+    ----------
+    dressing : a :class:`usdgarment.dress.Dressing` (``rest_points``, ``body``, ``parts``,
+        ``patterns``, ``vertex_offsets`` are read).
+
+    Returns
+    -------
+    (tri, bary) as :func:`body_anchors`, one row per fold vertex.
+
+    Examples
+    --------
+    A stand-in with one panel and no body part falls back to all body triangles:
+
+    >>> from types import SimpleNamespace as NS
+    >>> body = NS(points=np.array([[0.0, 0, 0], [4, 0, 0], [0, 4, 0]]), faces=[[0, 1, 2]])
+    >>> d = NS(body=body, parts=[], patterns=[NS(panel="front")], vertex_offsets=[0, 1],
+    ...        rest_points=np.array([[1.0, 1, 3]]))
+    >>> tri, bary = fold_anchors(d)
+    >>> tri.tolist(), bary.round(3).tolist()
+    ([0], [[0.5, 0.25, 0.25]])"""
     body = dressing.body
     part_of = {p: part for part in dressing.parts for p in part.panels}
     groups = []
@@ -145,11 +168,23 @@ def anchor_points(
     Returns
     -------
     (k,3) or (T,k,3) float64, cm.
+
+    Examples
+    --------
+    The anchors follow the triangle when it moves (here 5 cm up, then 3 poses in x):
+
+    >>> BV = np.array([[0.0, 0, 0], [4, 0, 0], [0, 4, 0]])
+    >>> BF = np.array([[0, 1, 2]])
+    >>> tri, bary = body_anchors([[1.0, 1, 2]], BV, BF)
+    >>> anchor_points(BV + [0, 0, 5], BF, tri, bary).round(3).tolist()
+    [[1.0, 1.0, 5.0]]
+    >>> anchor_points(np.stack([BV, BV + [1, 0, 0], BV + [2, 0, 0]]), BF, tri, bary).shape
+    (3, 1, 3)
     """
     B = np.asarray(body_V, dtype=np.float64)
     if B.ndim not in (2, 3) or B.shape[-1] != 3:
         raise ValueError(f"body_V must be an (n,3) or (T,n,3) array, got shape {B.shape}")
-    F = _faces(body_F, B.shape[-2], "body_F")
+    F = validate_faces(body_F, B.shape[-2], "body_F")
     t = np.asarray(tri, np.int64)
     w = np.asarray(bary, np.float64)
     if t.ndim != 1 or w.shape != (len(t), 3):
@@ -172,9 +207,19 @@ def frame_steps(folds: ArrayLike, anchors: ArrayLike) -> NDArray[np.float64]:
     -------
     (T-1,k) float64, cm. A garment that is a Lipschitz function of the pose has steps
     that halve when the shot is sampled twice as finely.
+
+    Examples
+    --------
+    Three frames of two vertices over a body sliding 1 cm a frame in x; the second vertex
+    also slides 0.5 cm a frame in y:
+
+    >>> B = np.array([[[t, 0.0, 0], [t, 1, 0]] for t in range(3)])
+    >>> V = B + np.array([[[0, 0, 1.0], [0, 0.5 * t, 1]] for t in range(3)])
+    >>> frame_steps(V, B).round(3).tolist()
+    [[0.0, 0.5], [0.0, 0.5]]
     """
-    V = _points(folds, "folds", ndim=3)
-    B = _points(anchors, "anchors", ndim=3)
+    V = _frames(folds, "folds")
+    B = _frames(anchors, "anchors")
     if V.shape != B.shape or len(V) < 2:
         raise ValueError(
             f"folds and anchors must be the same (T>=2,k,3), got {V.shape}, {B.shape}"
@@ -186,7 +231,12 @@ def frame_steps(folds: ArrayLike, anchors: ArrayLike) -> NDArray[np.float64]:
 def step_summary(steps: ArrayLike, q: float = 99.0) -> dict[str, float]:
     """``max_cm`` (over all vertices and frame pairs), ``p<q>_cm`` (the largest, over frame
     pairs, of the q-th percentile over vertices), and the frame pair index of the maximum
-    (``worst_pair``) of a :func:`frame_steps` array."""
+    (``worst_pair``) of a :func:`frame_steps` array.
+
+    Examples
+    --------
+    >>> step_summary([[0.0, 0.5], [0.0, 2.0]], q=50)
+    {'max_cm': 2.0, 'p50_cm': 1.0, 'worst_pair': 1}"""
     S = np.asarray(steps, dtype=np.float64)
     if S.ndim != 2 or S.size == 0:
         raise ValueError(f"steps must be a non-empty (T-1,k) array, got shape {S.shape}")
@@ -196,14 +246,6 @@ def step_summary(steps: ArrayLike, q: float = 99.0) -> dict[str, float]:
         f"p{q:g}_cm": float(per_pair.max()),
         "worst_pair": int(np.argmax(S.max(axis=1))),
     }
-
-
-def _areas(X: NDArray, F: NDArray) -> NDArray[np.float64]:
-    a, b, c = X[F[:, 0]], X[F[:, 1]], X[F[:, 2]]
-    if X.shape[1] == 2:
-        u, v = b - a, c - a
-        return 0.5 * np.abs(u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0])
-    return 0.5 * np.linalg.norm(np.cross(b - a, c - a), axis=1)
 
 
 def area_ratios(
@@ -222,9 +264,20 @@ def area_ratios(
     -------
     (P,) float64, one ratio per panel id in ``np.unique(panel_of_face)`` order (1: the
     panel has its pattern's area; above 1 stretched, below 1 shrunk).
+
+    Examples
+    --------
+    A unit square pattern in two triangles, one panel per triangle, the posed square
+    stretched 1.5 times in x:
+
+    >>> UV = np.array([[0.0, 0], [1, 0], [1, 1], [0, 1]])
+    >>> F = np.array([[0, 1, 2], [0, 2, 3]])
+    >>> V = np.c_[UV * [1.5, 1.0], np.zeros(4)]
+    >>> area_ratios(V, F, UV, [0, 1]).tolist()
+    [1.5, 1.5]
     """
-    X = _points(V, "V")
-    T = _faces(F, len(X), "F")
+    X = validate_points(V, "V")
+    T = validate_faces(F, len(X), "F")
     U = np.asarray(UV, dtype=np.float64)
     if U.shape != (len(X), 2) or not np.isfinite(U).all():
         raise ValueError(f"UV must be a finite ({len(X)},2) array, got shape {U.shape}")
@@ -232,8 +285,8 @@ def area_ratios(
     if pid.shape != (len(T),):
         raise ValueError(f"panel_of_face must have shape ({len(T)},), got {pid.shape}")
     ids, inv = np.unique(pid, return_inverse=True)
-    a3 = np.bincount(inv, _areas(X, T), len(ids))
-    a2 = np.bincount(inv, _areas(U, T), len(ids))
+    a3 = np.bincount(inv, triangle_areas(X, T), len(ids))
+    a2 = np.bincount(inv, np.abs(signed_areas(T, U)), len(ids))
     return a3 / np.maximum(a2, 1e-300)
 
 
@@ -249,9 +302,19 @@ def edge_ratios(V: ArrayLike, F: ArrayLike, UV: ArrayLike) -> NDArray[np.float64
     -------
     (m,3) float64: column e is the edge from corner e to corner e + 1 (mod 3). The row
     maximum is the triangle's longest edge in pattern units (a blade: above 3).
+
+    Examples
+    --------
+    The same square stretched 1.5 times in x: the x edge 1.5, the y edge 1, the diagonal
+    sqrt(3.25 / 2):
+
+    >>> UV = np.array([[0.0, 0], [1, 0], [1, 1], [0, 1]])
+    >>> V = np.c_[UV * [1.5, 1.0], np.zeros(4)]
+    >>> edge_ratios(V, [[0, 1, 2]], UV).round(3).tolist()
+    [[1.5, 1.0, 1.275]]
     """
-    X = _points(V, "V")
-    T = _faces(F, len(X), "F")
+    X = validate_points(V, "V")
+    T = validate_faces(F, len(X), "F")
     U = np.asarray(UV, dtype=np.float64)
     if U.shape != (len(X), 2) or not np.isfinite(U).all():
         raise ValueError(f"UV must be a finite ({len(X)},2) array, got shape {U.shape}")
