@@ -189,12 +189,15 @@ class PosedSurface:
         k: int = 2,
         reach: float = np.inf,
         nearest: NDArray[np.int64] | None = None,
-    ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+        values: NDArray[np.float64] | None = None,
+    ) -> tuple[NDArray[np.float64], ...]:
         """Signed distance (cm, negative inside), closest points and unit outward normals.
 
         Only the one-rings of the ``k`` nearest posed vertices are searched; points with
         no vertex within ``reach`` cm get ``inf`` (and NaN closest points and normals).
         ``nearest``: those (n, k) vertex indices when known (``len(points)`` = none).
+        ``values``: an (n_points,) quantity per mesh vertex; when given, a fourth array
+        (n,) holds it interpolated (barycentric) at each closest point (NaN where none).
         Sets :attr:`conflicts`: how many points one one-ring puts clearly (0.5 mm) inside
         and another clearly outside, the sign that the posed mesh intersects itself there.
         """
@@ -204,8 +207,10 @@ class PosedSurface:
         d = np.full(n, np.inf)
         Cl = np.full((n, 3), np.nan)
         Nr = np.full((n, 3), np.nan)
+        Vl = None if values is None else np.full(n, np.nan)
+        out = (d, Cl, Nr) if values is None else (d, Cl, Nr, Vl)
         if n == 0:
-            return d, Cl, Nr
+            return out
         if nearest is None:
             _, j = self.nearest(P, k, reach)
         else:
@@ -214,7 +219,7 @@ class PosedSurface:
         nv = len(self.points)
         near = np.flatnonzero(j[:, 0] < nv)
         if len(near) == 0:
-            return d, Cl, Nr
+            return out
         j = j[near]
         valid = j < nv
         j = np.where(valid, j, j[:, :1])
@@ -247,4 +252,9 @@ class PosedSurface:
         Cl[near] = X[r, kb]
         nrm = pn[r, kb]
         Nr[near] = nrm / np.maximum(np.linalg.norm(nrm, axis=1, keepdims=True), 1e-300)
-        return d, Cl, Nr
+        if values is not None:
+            vv, ww = vb[r, kb], wb[r, kb]
+            corners = np.take(self.faces, fb[r, kb], axis=0)
+            val = np.take(np.asarray(values, np.float64), corners)
+            Vl[near] = (1.0 - vv - ww) * val[:, 0] + vv * val[:, 1] + ww * val[:, 2]
+        return out

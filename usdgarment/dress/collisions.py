@@ -34,9 +34,11 @@ __all__ = [
     "POSED_ROUNDS",
     "PUSH_CAP",
     "REQUERY_CM",
+    "RELEASE",
     "capped",
     "exact_pass",
     "field_push",
+    "medial_depth",
     "posed_pass",
     "ramp",
     "rest_push",
@@ -49,6 +51,7 @@ __all__ = [
 PUSH_CAP = 1.5
 POSED_ROUNDS = 4  # step 5's rounds, each on what the last one moved
 REQUERY_CM = 0.5  # step 4 moves beyond which step 5's screen asks the k-d tree again
+RELEASE = 0.95  # step 5 pushes nothing deeper than this times the medial depth
 
 Weld = Callable[[NDArray[np.float64]], NDArray[np.float64]]
 
@@ -94,6 +97,38 @@ def field_push(
     r = capped(ramp(field.sample(np.take(q, inb, axis=0)), clearance, width))
     out[inb] = r[:, None] * np.take(G, inb, axis=0)
     return out
+
+
+def medial_depth(
+    field: DistanceField,
+    points: NDArray[np.float64],
+    normals: NDArray[np.float64],
+    *,
+    reach: float = 15.0,
+    step: float = 0.2,
+    floor: float = 1.0,
+) -> NDArray[np.float64]:
+    """Per body surface point, the depth below it of the body's medial surface: the
+    largest inner distance ``-field(p - s n)`` along the inward normal, s in [0, reach]
+    (cm; for a limb of radius r, about r), at least ``floor`` cm (the field's voxel
+    blurs thinner parts). A point of a thin part (a hand, a forearm) that is deeper
+    than this inside it is nearer that part's other side.
+
+    Parameters
+    ----------
+    field : the rest body's distance field; points, normals : (n, 3) rest surface points
+        (cm) and their unit outward normals.
+
+    Example: on a sphere of radius 10 cm, about 10 for every point.
+    """
+    s = np.arange(0.0, reach + 0.5 * step, step)
+    out = np.zeros(len(points))
+    for a in range(0, len(points), 4096):
+        P, N = points[a : a + 4096], normals[a : a + 4096]
+        Q = P[:, None, :] - s[None, :, None] * N[:, None, :]
+        d = field.sample(Q.reshape(-1, 3)).reshape(len(P), len(s))
+        out[a : a + 4096] = -d.min(axis=1)
+    return np.maximum(out, floor)
 
 
 def smooth_amount(
@@ -180,7 +215,9 @@ def posed_pass(
     clearance: float,
     width: float,
     weld: Weld,
-) -> tuple[NDArray[np.float64], bool]:
+    medial: NDArray[np.float64] | None = None,
+    release: float = RELEASE,
+) -> tuple[NDArray[np.float64], bool, NDArray[np.int64]]:
     """Step 5 on the posed body ``surface`` (a ``PosedSurface`` with this pose's geometry
     and k-d tree set).
 
@@ -191,11 +228,21 @@ def posed_pass(
         within ``reach`` cm (inf / out of range beyond).
     screen : cm; the vertices less than this above their nearest body vertex's tangent
         plane are the ones asked (the ramp acts below ``clearance + width``).
+    medial : (n_points,) the body's :func:`medial_depth` per vertex, or None.
+    release : with ``medial``, a vertex deeper than ``release`` times the medial depth
+        at its closest point is not pushed, and the total push of every vertex is at most
+        ``release * medial - depth`` (smoothly: :func:`ramp` of that margin) at the depth
+        it starts from. Where a thin part (a forearm) sinks through the cloth, the push
+        falls to 0 before the vertex reaches the part's middle, where the closest side
+        (and the pseudonormal) turns over: the response stays a continuous, 1-Lipschitz
+        function of the depth instead of jumping by the part's thickness; the vertex
+        stays inside that part meanwhile.
 
     Returns
     -------
-    The moved V, and whether the posed body was seen intersecting itself near the
-    garment (the two one-rings disagreeing on the sign where the vertices end up).
+    The moved V; whether the posed body was seen intersecting itself near the garment
+    (the two one-rings disagreeing on the sign where the vertices end up); the indices
+    of the vertices whose push the release limited (left inside a thin part on purpose).
     """
     S = surface
     B, Nv = S.points, S.vertex_normals
@@ -205,15 +252,30 @@ def posed_pass(
     # The two nearest vertices of the screened ones.
     nearest = S.nearest(V[idx], 2, reach)[1]
     overlaps = False
+    allowance = None
+    limited = np.zeros(len(V), bool)
     for _ in range(POSED_ROUNDS):
         if len(idx) == 0:
             break
-        d, _, N = S.signed_distance(V[idx], k=2, nearest=nearest)
+        if medial is None:
+            d, _, N = S.signed_distance(V[idx], k=2, nearest=nearest)
+        else:
+            d, _, N, m = S.signed_distance(V[idx], k=2, nearest=nearest, values=medial)
         # Seen intersecting itself where the vertices are now (after the pushes).
         overlaps = S.conflicts > 0
         ok = np.isfinite(d)
         push = np.zeros(len(idx))
         push[ok] = capped(ramp(d[ok], clearance, width))
+        if medial is not None:
+            if allowance is None:
+                allowance = np.full(len(V), np.nan)
+            # Set from the depth each vertex is first seen at.
+            new = ok & np.isnan(allowance[idx])
+            allowance[idx[new]] = ramp(-(release * m[new] + d[new]), 0.0, width)
+            a = allowance[idx]
+            limited[idx[push > a]] = True
+            push = np.where(np.isnan(a), push, np.minimum(push, a))
+            allowance[idx] = a - push
         act = push > 0.0
         if not act.any():
             break
@@ -226,7 +288,7 @@ def posed_pass(
         # was in the ramp's tail and is now where a second push would be below 0.4 mm.
         idx = np.flatnonzero(np.einsum("ij,ij->i", D, D) > 0.05**2)
         nearest = None
-    return V, overlaps
+    return V, overlaps, np.flatnonzero(limited)
 
 
 def exact_pass(
@@ -234,18 +296,21 @@ def exact_pass(
     B: NDArray[np.float64],
     F: NDArray[np.int64],
     clearance: float,
+    skip: NDArray[np.int64] | None = None,
 ) -> NDArray[np.float64]:
     """Step 6: every vertex of V (n, 3) cm inside the posed body mesh (B (m, 3) cm, F
     (f, 3)) by libigl's fast winding number goes to its closest body point (AABB tree)
     plus the clearance; up to three rounds, on the vertices just moved. Right for any
     closed meshes, unions of overlapping ones included (two trees built per call).
-    V is moved in place and returned."""
+    ``skip``: indices of vertices left where they are (step 5's released ones: their
+    closest point is on the far side of a thin part half the time, a jump). V is moved
+    in place and returned."""
     import igl
 
     B = np.ascontiguousarray(B, dtype=np.float64)
     F = np.ascontiguousarray(F, dtype=np.int64)
     tree = None
-    idx = np.arange(len(V))
+    idx = np.arange(len(V)) if skip is None else np.setdiff1d(np.arange(len(V)), skip)
     for _ in range(3):
         P = np.ascontiguousarray(V[idx])
         inside = np.flatnonzero(igl.fast_winding_number(B, F, P) >= 0.5)

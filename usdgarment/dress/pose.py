@@ -68,19 +68,25 @@ welds and attachments that keep the garment closed) and
    of those gets its exact local signed distance (closest point on the one-rings of its
    two nearest body vertices, angle-weighted pseudonormal sign: :class:`PosedSurface`)
    and moves out along the pseudonormal by the same smooth ramp, capped (up to four
-   rounds, each on what the last moved); no vertex snaps to a closest point. (The
-   pseudonormal still turns over where a vertex crosses the middle of a thin part, a
-   swinging hand passing through the shirt's side: the cap bounds that jump.) A vertex caught in
-   a crease narrower than twice the clearance (a skirt's hem between thigh and calf in a
-   deep squat) cannot be the clearance away from both sides and may stay up to the
-   clearance inside one of them.
+   rounds, each on what the last moved); no vertex snaps to a closest point. *Release*:
+   the pseudonormal turns over where a vertex crosses the middle of a thin part (a
+   swinging forearm sinking through the shirt's side). Each body vertex has its rest
+   medial depth (:func:`usdgarment.dress.collisions.medial_depth`: about the radius of a
+   limb); a vertex is pushed in total at most ``RELEASE`` times the medial depth at its
+   closest point less its depth (smoothly), so the push falls to 0 before the middle
+   and the response stays continuous: a vertex that deep stays inside that part until
+   it has passed. A vertex caught in a crease narrower than twice the clearance (a
+   skirt's hem between thigh and calf in a deep squat) cannot be the clearance away
+   from both sides and may stay up to the clearance inside one of them.
 6. *Exact pass* (``exact_pass``): the local sign of step 5 is exact on a closed manifold
    body that does not intersect itself. A posed body does intersect itself (the calf
    inside the thigh in a squat, the forearm in the upper arm at a bent elbow), and there
    the nearest sheet can be one inside another part; step 5 sees it when the two
    one-rings disagree where the vertices end up. Then (``"auto"``), or always
    (``"always"``), every vertex is signed by libigl's fast winding number and whatever
-   is inside goes to its closest surface point (AABB tree) plus the clearance.
+   is inside goes to its closest surface point (AABB tree) plus the clearance, except
+   the vertices step 5 released (there the closest point is on the far side of the
+   thin part half the time: a jump).
 
 Every step is a fixed sequence of Lipschitz maps of the skinning transforms, so a
 frame's folds are a continuous function of its own pose (no warm start from another
@@ -346,6 +352,11 @@ class Dressing:
         # Steps 5-6: the body's topology once; its posed points, normals and k-d tree for
         # the last pose asked for (a shot of thousands of frames must not hold one each).
         self._surface = PosedSurface(body.faces, len(body.points)) if posed_pass else None
+        self._medial = None
+        if posed_pass:  # step 5's release depth: the rest body's medial depth per vertex
+            rest = PosedSurface(body.faces, len(body.points))
+            rest.set_geometry(body.points)
+            self._medial = collisions.medial_depth(field, rest.points, rest.vertex_normals)
         self._surface_pose = -1
         self._tree_pose = -1
         log.info(
@@ -468,6 +479,17 @@ class Dressing:
         """(Nc,3) posed control points of all panels for pose index k (steps 1-2b)."""
         return self._controls(k)[0]
 
+    def uncollided(self, k: int) -> NDArray[np.float64]:
+        """(NV,3) the fold mesh for pose index k before any collision (steps 1-3): what
+        steps 4-6 of :meth:`pose` push out of the body (cm).
+
+        Example: ``dressing.pose(k) - dressing.uncollided(k)`` is the collisions' push.
+        """
+        M = self._transforms(k)
+        V = self._evaluate(*self._controls(k))
+        L = skin_weights.blend(self._v_W, M)[:, :3]
+        return V + np.einsum("nj,nji->ni", self._detail, L)
+
     def _controls(self, k):
         """Steps 1-2b for pose k: the control points and their reference normals (the
         rest control mesh's normals carried by each point's blended transform)."""
@@ -550,9 +572,11 @@ class Dressing:
                 dist[moved], j[moved] = self._surface.nearest(
                     np.take(V, moved, axis=0), 1, self._posed_reach
                 )
-            V, overlaps = self._posed_pass(V, k, dist, j)
+            V, overlaps, released = self._posed_pass(V, k, dist, j)
+        else:
+            released = None
         if self.exact_pass == "always" or (self.exact_pass == "auto" and overlaps):
-            V = self._exact_pass(V, k)
+            V = self._exact_pass(V, k, released)
         return V
 
     def _rest_push(self, V, L, t, Linv):
@@ -588,9 +612,11 @@ class Dressing:
         Linv = skin_weights.inv3_rows(np.ascontiguousarray(A.reshape(-1, 12).T))
         return A[:, :3], A[:, 3], Linv.T.reshape(-1, 3, 3)
 
-    def _exact_pass(self, V, k):
-        """Step 6 on pose k's posed body (:func:`usdgarment.dress.collisions.exact_pass`)."""
-        return collisions.exact_pass(V, self.body.posed_points[k], self.body.faces, self.clearance)
+    def _exact_pass(self, V, k, skip=None):
+        """Step 6 on pose k's posed body (:func:`usdgarment.dress.collisions.exact_pass`),
+        ``skip`` the vertices step 5 released."""
+        B = self.body.posed_points[k]
+        return collisions.exact_pass(V, B, self.body.faces, self.clearance, skip)
 
     def _screen_query(self, tree, V):
         """The nearest posed body vertex of every vertex of V within step 5's reach, once
@@ -612,6 +638,7 @@ class Dressing:
             clearance=self.clearance,
             width=self._ramp_width,
             weld=self._welded,
+            medial=self._medial,
         )
 
     def _posed_surface(self, k):
