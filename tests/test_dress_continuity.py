@@ -1,4 +1,5 @@
-"""The shirt's collisions (steps 4-6 of Dressing.pose) as a continuous function of the pose.
+"""The shirt's collisions (steps 4-6 of Dressing.pose, step 5's ``release`` on) as a
+continuous function of the pose.
 
 Between the bundled walk_1 and walk_2 poses a swinging forearm passes through the
 shirt's side seam: the push out of the forearm once turned over there (the cloth jumped
@@ -46,7 +47,7 @@ def walk_sweep():
     patterns, _ = patterns_of(result)
     names = list(result.body.pose_names)
     body = _sweep(result.body, names.index("walk_1"), names.index("walk_2"), 64)
-    dr = dressing_of(dataclasses.replace(result, body=body), patterns, None)
+    dr = dressing_of(dataclasses.replace(result, body=body), patterns, None, release=0.95)
     pushes = np.stack([dr.pose(k) - dr.uncollided(k) for k in range(dr.n_poses)])
     return body, pushes, dr
 
@@ -57,14 +58,16 @@ def _largest_step(X):
 
 def test_the_push_out_moves_no_faster_than_the_body(walk_sweep):
     """The collision displacement of every fold vertex (posed folds minus the folds before
-    collisions) changes between neighbouring poses by at most about the largest step of
-    the body itself: no snap as the forearm passes the cloth (it once jumped 6.5 cm while
-    the body moved 0.7 cm; 0.9 cm is left where the closest side of the body turns over
-    inside the forearm's overlap with the torso)."""
+    collisions) changes between neighbouring poses by at most a small multiple of the
+    largest step of the body itself (the release falls off with slope
+    ``collisions.SLOPE`` in the depth): no snap as the forearm passes the cloth. Without
+    the release it jumps 6.5 cm while the body moves 0.7 cm; with it 1.2 cm is left,
+    where the closest side of the body turns over inside the forearm's overlap with the
+    torso."""
     body, pushes, _ = walk_sweep
     body_step = _largest_step(body.posed_points)
     step = _largest_step(pushes)
-    assert step < 1.5 * body_step + 0.05, (step, body_step)
+    assert step < 2.5 * body_step + 0.05, (step, body_step)
 
 
 def test_sweep_frames_do_not_depend_on_the_order(walk_sweep):

@@ -293,3 +293,11 @@ def test_rest_fold_vertices_lie_on_their_pattern_places(loose):
         np.testing.assert_allclose(d.rest_points[inner], lifted, atol=1e-6)
     ratios = sm.area_ratios(d.rest_points, d.faces, d.pattern_uv, d.panel_of_face)
     assert np.all(np.abs(ratios - 1.0) < 0.01), ratios
+
+
+def test_release_outside_zero_to_one_is_refused():
+    with pytest.raises(ValueError, match=r"release must be in \[0, 1\]"):
+        Dressing.check_options(release=1.5)
+    with pytest.raises(ValueError, match="release must be a number"):
+        Dressing.check_options(release="yes")
+    Dressing.check_options(release=0.95)

@@ -178,3 +178,32 @@ def test_a_posed_surface_pickles(sphere):
     got = pickle.loads(pickle.dumps(S)).nearest(P, 2)
     np.testing.assert_array_equal(got[1], ref[1])
     np.testing.assert_array_equal(got[0], ref[0])
+
+
+def test_values_are_interpolated_at_the_closest_point(sphere):
+    """``values``: a per-vertex quantity read at the closest point (barycentric): a linear
+    function of the vertex positions comes back as that function of the closest point."""
+    V, F = sphere
+    S = PosedSurface(F, len(V))
+    S.set_points(V)
+    rng = np.random.default_rng(3)
+    u = rng.normal(size=(500, 3))
+    u /= np.linalg.norm(u, axis=1, keepdims=True)
+    P = u * rng.uniform(8.0, 12.0, size=(500, 1))
+    a = np.array([0.3, -1.0, 2.0])
+    d, C, N, val = S.signed_distance(P, k=2, values=V @ a + 5.0)
+    np.testing.assert_allclose(val, C @ a + 5.0, atol=1e-9)
+
+
+def test_medial_depth_of_a_sphere_is_its_radius(sphere):
+    """The rest medial depth (step 5's release) of a 10 cm sphere's surface: its radius,
+    within the field's voxel."""
+    from usdgarment.body.distance_field import DistanceField
+    from usdgarment.dress.collisions import medial_depth
+
+    V, F = sphere
+    field = DistanceField.from_mesh(V, F, voxel=1.0)
+    S = PosedSurface(F, len(V))
+    S.set_geometry(V)
+    m = medial_depth(field, S.points, S.vertex_normals)
+    assert np.all(np.abs(m - 10.0) < 1.0), (m.min(), m.max())

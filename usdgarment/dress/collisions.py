@@ -35,6 +35,7 @@ __all__ = [
     "PUSH_CAP",
     "REQUERY_CM",
     "RELEASE",
+    "SLOPE",
     "capped",
     "exact_pass",
     "field_push",
@@ -51,7 +52,10 @@ __all__ = [
 PUSH_CAP = 1.5
 POSED_ROUNDS = 4  # step 5's rounds, each on what the last one moved
 REQUERY_CM = 0.5  # step 4 moves beyond which step 5's screen asks the k-d tree again
-RELEASE = 0.95  # step 5 pushes nothing deeper than this times the medial depth
+# Step 5's release (posed_pass): the fall-off of the allowed push with the depth, and
+# the default fraction of the medial depth below which nothing is pushed.
+SLOPE = 2.0
+RELEASE = 0.95
 
 Weld = Callable[[NDArray[np.float64]], NDArray[np.float64]]
 
@@ -231,12 +235,12 @@ def posed_pass(
     medial : (n_points,) the body's :func:`medial_depth` per vertex, or None.
     release : with ``medial``, a vertex deeper than ``release`` times the medial depth
         at its closest point is not pushed, and the total push of every vertex is at most
-        ``release * medial - depth`` (smoothly: :func:`ramp` of that margin) at the depth
-        it starts from. Where a thin part (a forearm) sinks through the cloth, the push
+        ``SLOPE (release * medial - depth)`` (smoothly: :func:`ramp` of that) at the depth
+        it is first seen at. Where a thin part (a forearm) sinks through the cloth, the push
         falls to 0 before the vertex reaches the part's middle, where the closest side
         (and the pseudonormal) turns over: the response stays a continuous, 1-Lipschitz
         function of the depth instead of jumping by the part's thickness; the vertex
-        stays inside that part meanwhile.
+        stays inside that part meanwhile (``SLOPE``-Lipschitz in the depth).
 
     Returns
     -------
@@ -271,7 +275,7 @@ def posed_pass(
                 allowance = np.full(len(V), np.nan)
             # Set from the depth each vertex is first seen at.
             new = ok & np.isnan(allowance[idx])
-            allowance[idx[new]] = ramp(-(release * m[new] + d[new]), 0.0, width)
+            allowance[idx[new]] = ramp(-SLOPE * (release * m[new] + d[new]), 0.0, width)
             a = allowance[idx]
             limited[idx[push > a]] = True
             push = np.where(np.isnan(a), push, np.minimum(push, a))

@@ -70,12 +70,13 @@ welds and attachments that keep the garment closed) and
    and moves out along the pseudonormal by the same smooth ramp, capped (up to four
    rounds, each on what the last moved); no vertex snaps to a closest point. *Release*:
    the pseudonormal turns over where a vertex crosses the middle of a thin part (a
-   swinging forearm sinking through the shirt's side). Each body vertex has its rest
-   medial depth (:func:`usdgarment.dress.collisions.medial_depth`: about the radius of a
-   limb); a vertex is pushed in total at most ``RELEASE`` times the medial depth at its
-   closest point less its depth (smoothly), so the push falls to 0 before the middle
-   and the response stays continuous: a vertex that deep stays inside that part until
-   it has passed. A vertex caught in a crease narrower than twice the clearance (a
+   swinging forearm sinking through the shirt's side): the push jumps there by the
+   part's thickness. With ``release`` > 0 each body vertex has its rest medial depth
+   (:func:`usdgarment.dress.collisions.medial_depth`: about the radius of a limb); a
+   vertex's total push is at most ``SLOPE`` times (``release`` times the medial depth
+   at its closest point less its depth), smoothly, so the push falls to 0 before the
+   middle and the response stays continuous: a vertex that deep stays inside that part
+   until it has passed. A vertex caught in a crease narrower than twice the clearance (a
    skirt's hem between thigh and calf in a deep squat) cannot be the clearance away
    from both sides and may stay up to the clearance inside one of them.
 6. *Exact pass* (``exact_pass``): the local sign of step 5 is exact on a closed manifold
@@ -142,6 +143,7 @@ _NUMBER_OPTIONS = (
     "stretch_limit",
     "limit_iterations",
     "seam_blend",
+    "release",
 )
 
 log = logging.getLogger(__name__)
@@ -185,6 +187,13 @@ class Dressing:
     limit_iterations : step 2b's local / global steps (0: no strain limiting).
     seam_blend : step 2's rounds of averaging the control points' skin weights over the
         control graph (0: off).
+    release : step 5's release, in (0, 1] (0: off). A fold vertex deeper inside a body
+        part than ``release`` times that part's medial depth (about its radius) at the
+        closest point is not pushed out, and shallower ones at most by a smooth, steep
+        fall-off of the margin: the push is continuous in the pose where a thin part (a
+        swinging forearm) passes through the cloth, at the price of cloth left inside
+        it meanwhile (:func:`usdgarment.dress.collisions.posed_pass`). Off, the push
+        turns over (by the part's thickness) as the part's middle passes the vertex.
 
     Attributes
     ----------
@@ -223,6 +232,7 @@ class Dressing:
         stretch_limit: float = 1.03,
         limit_iterations: int = 4,
         seam_blend: int = 4,
+        release: float = 0.0,
     ):
         if len(patterns) == 0:
             raise ValueError("patterns is empty")
@@ -237,6 +247,7 @@ class Dressing:
             stretch_limit=stretch_limit,
             limit_iterations=limit_iterations,
             seam_blend=seam_blend,
+            release=release,
         )
         lam = _fabric(fabric).lam if isinstance(fabric, str) else float(fabric)
         self.body = body
@@ -352,8 +363,9 @@ class Dressing:
         # Steps 5-6: the body's topology once; its posed points, normals and k-d tree for
         # the last pose asked for (a shot of thousands of frames must not hold one each).
         self._surface = PosedSurface(body.faces, len(body.points)) if posed_pass else None
+        self.release = float(release)
         self._medial = None
-        if posed_pass:  # step 5's release depth: the rest body's medial depth per vertex
+        if posed_pass and self.release > 0:  # step 5's release: the rest medial depth
             rest = PosedSurface(body.faces, len(body.points))
             rest.set_geometry(body.points)
             self._medial = collisions.medial_depth(field, rest.points, rest.vertex_normals)
@@ -389,6 +401,8 @@ class Dressing:
         for name in ("limit_iterations", "seam_blend"):
             if options.get(name, 0) < 0:
                 raise ValueError(f"{name} must be >= 0, got {options[name]!r}")
+        if not 0.0 <= options.get("release", 0.0) <= 1.0:
+            raise ValueError(f"release must be in [0, 1], got {options['release']!r}")
         if not 0.0 <= options.get("gravity", 0.0) <= 1.0:
             raise ValueError(f"gravity must be in [0, 1], got {options['gravity']!r}")
 
@@ -639,6 +653,7 @@ class Dressing:
             width=self._ramp_width,
             weld=self._welded,
             medial=self._medial,
+            release=self.release,
         )
 
     def _posed_surface(self, k):
