@@ -83,3 +83,15 @@ def test_two_runs_record_the_same_bytes(pantleg_outdir, tmp_path):
     write_dressing(a, fresh, custom={"voxel": 1.0})
     write_dressing(b, recorded, custom={"voxel": 1.0})
     assert a.read_bytes() == b.read_bytes()
+
+
+def test_the_fingerprint_covers_the_posing_functions():
+    from usdgarment.usd.dressing import changed_code, code_fingerprint
+
+    code = code_fingerprint([])
+    # Modules of functions only, which no recorded class names.
+    for module in ("usdgarment.dress.collisions", "usdgarment.dress.strain"):
+        assert module in code
+    assert changed_code({"code": code}) == []
+    other = {**code, "usdgarment.dress.collisions": "0" * 16}
+    assert changed_code({"code": other}) == ["usdgarment.dress.collisions"]

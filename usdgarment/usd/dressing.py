@@ -47,18 +47,44 @@ def write_dressing(path: Path, dressing, *, custom: Mapping[str, object]) -> Non
     layer.Export(str(path))
 
 
+# The packages whose every module poses a recorded dressing (most of them hold functions
+# only, which the recorded state does not name).
+POSING_PACKAGES = ("usdgarment.dress", "usdgarment.folds", "usdgarment.geometry")
+
+
+def posing_modules() -> list[str]:
+    """The module names of :data:`POSING_PACKAGES` (their packages' ``__init__`` too)."""
+    import importlib
+    import pkgutil
+
+    out = []
+    for name in POSING_PACKAGES:
+        package = importlib.import_module(name)
+        out.append(name)
+        out += [f"{name}.{m.name}" for m in pkgutil.iter_modules(package.__path__)]
+    return out
+
+
 def code_fingerprint(classes) -> dict[str, str]:
     """{module: SHA-256 of its source, 16 hex digits} of the usdgarment modules whose
-    classes a recorded object holds (``module:qualname`` names): what says that a layer
-    was written by other code than the one reading it."""
+    classes a recorded object holds (``module:qualname`` names) and of every module of
+    :data:`POSING_PACKAGES`: what says that a layer was written by other code than the
+    one reading it.
+
+    Example: ``"usdgarment.dress.collisions" in code_fingerprint([])`` is True.
+    """
     import hashlib
-    import importlib
+    import importlib.util
 
     out = {}
-    for module in sorted({c.partition(":")[0] for c in classes}):
+    names = {c.partition(":")[0] for c in classes} | set(posing_modules())
+    for module in sorted(names):
         if module.split(".")[0] != "usdgarment":
             continue
-        source = Path(importlib.import_module(module).__file__).read_bytes()
+        spec = importlib.util.find_spec(module)  # the file, without running the module
+        if spec is None or spec.origin is None:
+            raise ImportError(f"no module {module}")
+        source = Path(spec.origin).read_bytes()
         out[module] = hashlib.sha256(source).hexdigest()[:16]
     return out
 
