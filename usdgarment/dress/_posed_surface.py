@@ -196,8 +196,9 @@ class PosedSurface:
         Only the one-rings of the ``k`` nearest posed vertices are searched; points with
         no vertex within ``reach`` cm get ``inf`` (and NaN closest points and normals).
         ``nearest``: those (n, k) vertex indices when known (``len(points)`` = none).
-        ``values``: an (n_points,) quantity per mesh vertex; when given, a fourth array
-        (n,) holds it interpolated (barycentric) at each closest point (NaN where none).
+        ``values``: an (n_points,) or (n_points, c) quantity per mesh vertex; when given, a
+        fourth array ((n,) or (n, c)) holds it interpolated (barycentric) at each closest
+        point (NaN where none): continuous on the surface, unlike the closest vertex's.
         Sets :attr:`conflicts`: how many points one one-ring puts clearly (0.5 mm) inside
         and another clearly outside, the sign that the posed mesh intersects itself there.
         """
@@ -207,7 +208,9 @@ class PosedSurface:
         d = np.full(n, np.inf)
         Cl = np.full((n, 3), np.nan)
         Nr = np.full((n, 3), np.nan)
-        Vl = None if values is None else np.full(n, np.nan)
+        if values is not None:
+            values = np.asarray(values, np.float64)
+        Vl = None if values is None else np.full((n, *values.shape[1:]), np.nan)
         out = (d, Cl, Nr) if values is None else (d, Cl, Nr, Vl)
         if n == 0:
             return out
@@ -255,6 +258,7 @@ class PosedSurface:
         if values is not None:
             vv, ww = vb[r, kb], wb[r, kb]
             corners = np.take(self.faces, fb[r, kb], axis=0)
-            val = np.take(np.asarray(values, np.float64), corners)
-            Vl[near] = (1.0 - vv - ww) * val[:, 0] + vv * val[:, 1] + ww * val[:, 2]
+            val = np.take(values, corners, axis=0)  # (m, 3, ...)
+            bary = np.stack([1.0 - vv - ww, vv, ww], axis=1)
+            Vl[near] = np.einsum("mc,mc...->m...", bary, val)
         return out

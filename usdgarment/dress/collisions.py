@@ -40,9 +40,12 @@ __all__ = [
     "exact_pass",
     "field_push",
     "medial_depth",
+    "OWN_RANGE",
+    "ownness",
     "posed_pass",
     "ramp",
     "rest_push",
+    "shadow_push",
     "smooth_amount",
 ]
 
@@ -56,6 +59,9 @@ REQUERY_CM = 0.5  # step 4 moves beyond which step 5's screen asks the k-d tree 
 # the default fraction of the medial depth below which nothing is pushed.
 SLOPE = 2.0
 RELEASE = 0.95
+# Step 5's own-ness (:func:`ownness`): the cosine of two skin-weight vectors below which
+# a body part is foreign to a fold vertex, and above which it is its own.
+OWN_RANGE = (0.3, 0.7)
 
 Weld = Callable[[NDArray[np.float64]], NDArray[np.float64]]
 
@@ -133,6 +139,27 @@ def medial_depth(
         d = field.sample(Q.reshape(-1, 3)).reshape(len(P), len(s))
         out[a : a + 4096] = -d.min(axis=1)
     return np.maximum(out, floor)
+
+
+def ownness(
+    weights: NDArray[np.float64], body_weights: NDArray[np.float64]
+) -> NDArray[np.float64]:
+    """How much the body point under a fold vertex belongs to the vertex's own part, in
+    [0, 1]: the cosine of the vertex's skin-weight vector with the body point's (rows of
+    weights and body_weights, (n, J)), through a smoothstep over ``OWN_RANGE`` (C1, and
+    exactly 0 for a foreign part such as a forearm over torso cloth, exactly 1 for the
+    torso under it).
+
+    Example: ``ownness(np.eye(2), np.eye(2)[::-1])`` is ``[0, 0]``; with ``np.eye(2)``
+    itself, ``[1, 1]``.
+    """
+    dot = np.einsum("ij,ij->i", weights, body_weights)
+    norm = np.sqrt(np.einsum("ij,ij->i", weights, weights))
+    norm *= np.sqrt(np.einsum("ij,ij->i", body_weights, body_weights))
+    c = dot / np.maximum(norm, 1e-12)
+    lo, hi = OWN_RANGE
+    x = np.clip((c - lo) / (hi - lo), 0.0, 1.0)
+    return x * x * (3.0 - 2.0 * x)
 
 
 def smooth_amount(
@@ -293,6 +320,86 @@ def posed_pass(
         idx = np.flatnonzero(np.einsum("ij,ij->i", D, D) > 0.05**2)
         nearest = None
     return V, overlaps, np.flatnonzero(limited)
+
+
+def shadow_push(
+    V: NDArray[np.float64],
+    B: NDArray[np.float64],
+    F: NDArray[np.int64],
+    candidates: NDArray[np.int64],
+    inward: NDArray[np.float64],
+    weights,
+    body_weights: NDArray[np.float64],
+    clearance: float,
+    *,
+    weld: Weld,
+) -> NDArray[np.float64]:
+    """Step 5a: fold vertices behind or inside a *foreign* body part (one they are not
+    skinned to: a forearm over torso cloth), seen along their inward direction, go to
+    that part's far side, between it and their own body.
+
+    Each candidate vertex casts a ray from where it is along ``inward`` (n, 3) unit (its
+    own body's direction); the hits on the posed body (B (m, 3), F (f, 3)) are own or
+    foreign by :func:`ownness` >= 1/2 of the hit point's interpolated body weights. If the
+    ray meets a foreign part before its own body, the vertex moves along the ray to the
+    last foreign exit before the first own hit plus ``clearance`` (at most to the own
+    hit less the clearance). The move is the chord of the part the ray crosses, which
+    goes to 0 where the ray grazes it: a foreign part that sweeps through the cloth
+    carries it round on the own body's side continuously, with no turn-over at the
+    part's middle (where the closest side changes). Displacements go through ``weld``.
+    V is moved in place and returned.
+    """
+    import igl
+
+    cand = np.asarray(candidates, np.int64)
+    if len(cand) == 0:
+        return V
+    U = np.take(inward, cand, axis=0)
+    cand = cand[np.einsum("ij,ij->i", U, U) > 0.5]
+    if len(cand) == 0:
+        return V
+    U = np.ascontiguousarray(np.take(inward, cand, axis=0))
+    B = np.ascontiguousarray(B, dtype=np.float64)
+    F = np.ascontiguousarray(F, dtype=np.int64)
+    tree = igl.AABB()
+    tree.init(B, F)
+    P = np.ascontiguousarray(V[cand])
+    hits = tree.intersect_ray(B, F, P, U)
+    cnt = np.fromiter(map(len, hits), np.int64, len(hits))
+    if cnt.sum() == 0:
+        return V
+    H = np.array([h for hh in hits for h in hh], dtype=np.float64).reshape(-1, 4)
+    ray = np.repeat(np.arange(len(cand)), cnt)
+    f, t, bu, bv = H[:, 0].astype(np.int64), H[:, 1], H[:, 2], H[:, 3]
+    keep = t > 0.0
+    ray, f, t, bu, bv = ray[keep], f[keep], t[keep], bu[keep], bv[keep]
+    order = np.lexsort((t, ray))
+    ray, f, t, bu, bv = ray[order], f[order], t[order], bu[order], bv[order]
+    corners = np.take(F, f, axis=0)
+    bary = np.stack([1.0 - bu - bv, bu, bv], axis=1)
+    wb = np.einsum("hc,hcj->hj", bary, np.take(body_weights, corners, axis=0))
+    wv = weights[cand[ray]]
+    wv = wv.toarray() if hasattr(wv, "toarray") else np.asarray(wv)
+    own = ownness(wv, wb) >= 0.5
+    # Exits: the ray leaves the part there (outward face normal along the ray).
+    A = np.take(B, corners[:, 0], axis=0)
+    n = np.cross(np.take(B, corners[:, 1], axis=0) - A, np.take(B, corners[:, 2], axis=0) - A)
+    leaving = np.einsum("ij,ij->i", n, np.take(U, ray, axis=0)) > 0.0
+    # First own hit per ray (inf: none).
+    t_own = np.full(len(cand), np.inf)
+    np.minimum.at(t_own, ray[own], t[own])
+    before = ~own & (t < t_own[ray]) & leaving
+    t_out = np.full(len(cand), -np.inf)
+    np.maximum.at(t_out, ray[before], t[before])
+    go = np.isfinite(t_out) & np.isfinite(t_own)
+    if not go.any():
+        return V
+    move = np.minimum(t_out[go] + clearance, t_own[go] - clearance)
+    move = np.maximum(move, 0.0)
+    D = np.zeros_like(V)
+    D[cand[go]] = move[:, None] * U[go]
+    V += weld(D)
+    return V
 
 
 def exact_pass(

@@ -79,6 +79,12 @@ welds and attachments that keep the garment closed) and
    until it has passed. A vertex caught in a crease narrower than twice the clearance (a
    skirt's hem between thigh and calf in a deep squat) cannot be the clearance away
    from both sides and may stay up to the clearance inside one of them.
+5a. *Shadow* (``shadow``, off by default), before step 5: a vertex whose nearest body
+   vertex belongs to a part it is not skinned to (:func:`collisions.ownness` of the skin
+   weights) casts a ray towards its own part (its rest direction from that part's
+   surface, carried as a normal by its blended transform); if a foreign part lies on
+   the ray before its own body, the vertex goes to that part's far side plus the
+   clearance (libigl's AABB ray casts on the posed body).
 6. *Exact pass* (``exact_pass``): the local sign of step 5 is exact on a closed manifold
    body that does not intersect itself. A posed body does intersect itself (the calf
    inside the thigh in a squat, the forearm in the upper arm at a bent elbow), and there
@@ -194,6 +200,14 @@ class Dressing:
         swinging forearm) passes through the cloth, at the price of cloth left inside
         it meanwhile (:func:`usdgarment.dress.collisions.posed_pass`). Off, the push
         turns over (by the part's thickness) as the part's middle passes the vertex.
+    shadow : step 5a before step 5 (off by default): every fold vertex near a body part
+        it is not skinned to (a forearm over torso cloth) casts a ray towards its own
+        part; one that meets a foreign part before its own body goes to that part's far
+        side plus the clearance (:func:`usdgarment.dress.collisions.shadow_push`): cloth
+        stays outside and between the foreign part and its own body. It turns the
+        jump as a swinging forearm's middle passes into one as its silhouette reaches
+        the vertex's ray (no push that keeps cloth outside is continuous there), and
+        costs an AABB tree and a ray per candidate vertex per pose.
 
     Attributes
     ----------
@@ -233,6 +247,7 @@ class Dressing:
         limit_iterations: int = 4,
         seam_blend: int = 4,
         release: float = 0.0,
+        shadow: bool = False,
     ):
         if len(patterns) == 0:
             raise ValueError("patterns is empty")
@@ -348,6 +363,8 @@ class Dressing:
         V0 = self._evaluate(self._c_posed_rest) + self._detail
         self.rest_points = V0
         self._v_grad = field.gradient(V0)
+        # Step 5a's inward directions at rest: towards each vertex's own part.
+        self._v_own_normal = self._own_normals(V0) if posed_pass and shadow else None
         self._v_idx, self._v_w = self._transfer(V0, self.vertex_offsets)
         self._c_W = skin_weights.weight_matrix(self._c_idx, self._c_w, J)
         W = skin_weights.weight_matrix(self._v_idx, self._v_w, J)
@@ -364,6 +381,12 @@ class Dressing:
         # the last pose asked for (a shot of thousands of frames must not hold one each).
         self._surface = PosedSurface(body.faces, len(body.points)) if posed_pass else None
         self.release = float(release)
+        self.shadow = bool(shadow)
+        # Step 5's own-ness: the body's skin weights per vertex (dense (m, J)).
+        self._body_W = None
+        if posed_pass and self.shadow:
+            Wb = skin_weights.weight_matrix(body.joint_indices, body.joint_weights, J)
+            self._body_W = np.ascontiguousarray(Wb.toarray())
         self._medial = None
         if posed_pass and self.release > 0:  # step 5's release: the rest medial depth
             rest = PosedSurface(body.faces, len(body.points))
@@ -421,6 +444,32 @@ class Dressing:
     def __getstate__(self) -> dict:
         # A SuperLU factorisation does not pickle: it is made again on first use.
         return {**self.__dict__, "_k_lu": None}
+
+    def _own_normals(self, P):
+        """(n, 3) unit outward directions of the rest points P (the fold vertices, in
+        :attr:`vertex_offsets` order) from their own part's body surface (the gradient of
+        the distance to that part's ``BodyPart.skin_faces``; its closest triangle's normal
+        within 1 mm of it)."""
+        import igl
+
+        out = np.zeros_like(P)
+        part_of = {p: part for part in self.parts for p in part.panels}
+        B = np.ascontiguousarray(self.body.points, dtype=np.float64)
+        for i, pt in enumerate(self.patterns):
+            part = part_of.get(pt.panel)
+            skin = None if part is None else part.skin_faces
+            F = self.body.faces if skin is None else self.body.faces[skin]
+            F = np.ascontiguousarray(F, dtype=np.int64)
+            s = slice(self.vertex_offsets[i], self.vertex_offsets[i + 1])
+            Q = np.ascontiguousarray(P[s])
+            _, tri, C = igl.point_mesh_squared_distance(Q, B, F)
+            g = Q - C
+            n = np.linalg.norm(g, axis=1, keepdims=True)
+            A = B[F[tri, 0]]
+            fn = np.cross(B[F[tri, 1]] - A, B[F[tri, 2]] - A)
+            fn /= np.maximum(np.linalg.norm(fn, axis=1, keepdims=True), 1e-300)
+            out[s] = np.where(n > 0.1, g / np.maximum(n, 1e-300), fn)
+        return out
 
     def _forces(self, C, gravity, loose_gap, sleeve_push):
         """Step 1's displacements of the rest control points C (Nc, 3): gravity across
@@ -586,7 +635,7 @@ class Dressing:
                 dist[moved], j[moved] = self._surface.nearest(
                     np.take(V, moved, axis=0), 1, self._posed_reach
                 )
-            V, overlaps, released = self._posed_pass(V, k, dist, j)
+            V, overlaps, released = self._posed_pass(V, k, dist, j, Linv)
         else:
             released = None
         if self.exact_pass == "always" or (self.exact_pass == "auto" and overlaps):
@@ -638,10 +687,38 @@ class Dressing:
         tree.result()
         return self._surface.nearest(V, 1, self._posed_reach)
 
-    def _posed_pass(self, V, k, dist, j):
+    def _posed_pass(self, V, k, dist, j, Linv=None):
         """Step 5 on pose k's posed body (its geometry and k-d tree set), with the (n,1)
         distances to and indices of the nearest posed body vertex of every vertex of V
-        (:meth:`_screen_query`; :func:`usdgarment.dress.collisions.posed_pass`)."""
+        (:meth:`_screen_query`; :func:`usdgarment.dress.collisions.posed_pass`), after
+        step 5a with ``shadow`` on; Linv: the inverses of the vertices' blended linear
+        parts (step 5a's rays: the rest direction from the own part is a normal, mapped
+        by Linv^T)."""
+        if self._body_W is not None and Linv is not None:
+            u = -np.einsum("nj,nij->ni", self._v_own_normal, Linv)
+            u /= np.maximum(np.linalg.norm(u, axis=1, keepdims=True), 1e-12)
+            # Candidates: near the body, nearest body vertex not wholly their own part.
+            near = np.flatnonzero(np.isfinite(dist[:, 0]))
+            jb = np.minimum(j[near, 0], len(self._body_W) - 1)
+            wv = self._v_W[near].toarray()
+            o = collisions.ownness(wv, self._body_W[jb])
+            cand = near[o < 0.99]
+            V0 = V.copy()
+            V = collisions.shadow_push(
+                V,
+                self.body.posed_points[k],
+                self.body.faces,
+                cand,
+                u,
+                self._v_W,
+                self._body_W,
+                self.clearance,
+                weld=self._welded,
+            )
+            mv = np.flatnonzero(np.einsum("ij,ij->i", V - V0, V - V0) > 0.0)
+            if len(mv):
+                dist, j = dist.copy(), j.copy()
+                dist[mv], j[mv] = self._surface.nearest(V[mv], 1, self._posed_reach)
         return collisions.posed_pass(
             V,
             self._posed_surface(k),
