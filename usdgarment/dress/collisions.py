@@ -34,12 +34,18 @@ __all__ = [
     "POSED_ROUNDS",
     "PUSH_CAP",
     "REQUERY_CM",
+    "RELEASE",
+    "SLOPE",
     "capped",
     "exact_pass",
     "field_push",
+    "medial_depth",
+    "OWN_RANGE",
+    "ownness",
     "posed_pass",
     "ramp",
     "rest_push",
+    "shadow_push",
     "smooth_amount",
 ]
 
@@ -49,6 +55,13 @@ __all__ = [
 PUSH_CAP = 1.5
 POSED_ROUNDS = 4  # step 5's rounds, each on what the last one moved
 REQUERY_CM = 0.5  # step 4 moves beyond which step 5's screen asks the k-d tree again
+# Step 5's release (posed_pass): the fall-off of the allowed push with the depth, and
+# the default fraction of the medial depth below which nothing is pushed.
+SLOPE = 2.0
+RELEASE = 0.95
+# Step 5's own-ness (:func:`ownness`): the cosine of two skin-weight vectors below which
+# a body part is foreign to a fold vertex, and above which it is its own.
+OWN_RANGE = (0.3, 0.7)
 
 Weld = Callable[[NDArray[np.float64]], NDArray[np.float64]]
 
@@ -94,6 +107,59 @@ def field_push(
     r = capped(ramp(field.sample(np.take(q, inb, axis=0)), clearance, width))
     out[inb] = r[:, None] * np.take(G, inb, axis=0)
     return out
+
+
+def medial_depth(
+    field: DistanceField,
+    points: NDArray[np.float64],
+    normals: NDArray[np.float64],
+    *,
+    reach: float = 15.0,
+    step: float = 0.2,
+    floor: float = 1.0,
+) -> NDArray[np.float64]:
+    """Per body surface point, the depth below it of the body's medial surface: the
+    largest inner distance ``-field(p - s n)`` along the inward normal, s in [0, reach]
+    (cm; for a limb of radius r, about r), at least ``floor`` cm (the field's voxel
+    blurs thinner parts). A point of a thin part (a hand, a forearm) that is deeper
+    than this inside it is nearer that part's other side.
+
+    Parameters
+    ----------
+    field : the rest body's distance field; points, normals : (n, 3) rest surface points
+        (cm) and their unit outward normals.
+
+    Example: on a sphere of radius 10 cm, about 10 for every point.
+    """
+    s = np.arange(0.0, reach + 0.5 * step, step)
+    out = np.zeros(len(points))
+    for a in range(0, len(points), 4096):
+        P, N = points[a : a + 4096], normals[a : a + 4096]
+        Q = P[:, None, :] - s[None, :, None] * N[:, None, :]
+        d = field.sample(Q.reshape(-1, 3)).reshape(len(P), len(s))
+        out[a : a + 4096] = -d.min(axis=1)
+    return np.maximum(out, floor)
+
+
+def ownness(
+    weights: NDArray[np.float64], body_weights: NDArray[np.float64]
+) -> NDArray[np.float64]:
+    """How much the body point under a fold vertex belongs to the vertex's own part, in
+    [0, 1]: the cosine of the vertex's skin-weight vector with the body point's (rows of
+    weights and body_weights, (n, J)), through a smoothstep over ``OWN_RANGE`` (C1, and
+    exactly 0 for a foreign part such as a forearm over torso cloth, exactly 1 for the
+    torso under it).
+
+    Example: ``ownness(np.eye(2), np.eye(2)[::-1])`` is ``[0, 0]``; with ``np.eye(2)``
+    itself, ``[1, 1]``.
+    """
+    dot = np.einsum("ij,ij->i", weights, body_weights)
+    norm = np.sqrt(np.einsum("ij,ij->i", weights, weights))
+    norm *= np.sqrt(np.einsum("ij,ij->i", body_weights, body_weights))
+    c = dot / np.maximum(norm, 1e-12)
+    lo, hi = OWN_RANGE
+    x = np.clip((c - lo) / (hi - lo), 0.0, 1.0)
+    return x * x * (3.0 - 2.0 * x)
 
 
 def smooth_amount(
@@ -180,7 +246,9 @@ def posed_pass(
     clearance: float,
     width: float,
     weld: Weld,
-) -> tuple[NDArray[np.float64], bool]:
+    medial: NDArray[np.float64] | None = None,
+    release: float = RELEASE,
+) -> tuple[NDArray[np.float64], bool, NDArray[np.int64]]:
     """Step 5 on the posed body ``surface`` (a ``PosedSurface`` with this pose's geometry
     and k-d tree set).
 
@@ -191,11 +259,21 @@ def posed_pass(
         within ``reach`` cm (inf / out of range beyond).
     screen : cm; the vertices less than this above their nearest body vertex's tangent
         plane are the ones asked (the ramp acts below ``clearance + width``).
+    medial : (n_points,) the body's :func:`medial_depth` per vertex, or None.
+    release : with ``medial``, a vertex deeper than ``release`` times the medial depth
+        at its closest point is not pushed, and the total push of every vertex is at most
+        ``SLOPE (release * medial - depth)`` (smoothly: :func:`ramp` of that) at the depth
+        it is first seen at. Where a thin part (a forearm) sinks through the cloth, the push
+        falls to 0 before the vertex reaches the part's middle, where the closest side
+        (and the pseudonormal) turns over: the response stays a continuous, 1-Lipschitz
+        function of the depth instead of jumping by the part's thickness; the vertex
+        stays inside that part meanwhile (``SLOPE``-Lipschitz in the depth).
 
     Returns
     -------
-    The moved V, and whether the posed body was seen intersecting itself near the
-    garment (the two one-rings disagreeing on the sign where the vertices end up).
+    The moved V; whether the posed body was seen intersecting itself near the garment
+    (the two one-rings disagreeing on the sign where the vertices end up); the indices
+    of the vertices whose push the release limited (left inside a thin part on purpose).
     """
     S = surface
     B, Nv = S.points, S.vertex_normals
@@ -205,15 +283,30 @@ def posed_pass(
     # The two nearest vertices of the screened ones.
     nearest = S.nearest(V[idx], 2, reach)[1]
     overlaps = False
+    allowance = None
+    limited = np.zeros(len(V), bool)
     for _ in range(POSED_ROUNDS):
         if len(idx) == 0:
             break
-        d, _, N = S.signed_distance(V[idx], k=2, nearest=nearest)
+        if medial is None:
+            d, _, N = S.signed_distance(V[idx], k=2, nearest=nearest)
+        else:
+            d, _, N, m = S.signed_distance(V[idx], k=2, nearest=nearest, values=medial)
         # Seen intersecting itself where the vertices are now (after the pushes).
         overlaps = S.conflicts > 0
         ok = np.isfinite(d)
         push = np.zeros(len(idx))
         push[ok] = capped(ramp(d[ok], clearance, width))
+        if medial is not None:
+            if allowance is None:
+                allowance = np.full(len(V), np.nan)
+            # Set from the depth each vertex is first seen at.
+            new = ok & np.isnan(allowance[idx])
+            allowance[idx[new]] = ramp(-SLOPE * (release * m[new] + d[new]), 0.0, width)
+            a = allowance[idx]
+            limited[idx[push > a]] = True
+            push = np.where(np.isnan(a), push, np.minimum(push, a))
+            allowance[idx] = a - push
         act = push > 0.0
         if not act.any():
             break
@@ -226,7 +319,87 @@ def posed_pass(
         # was in the ramp's tail and is now where a second push would be below 0.4 mm.
         idx = np.flatnonzero(np.einsum("ij,ij->i", D, D) > 0.05**2)
         nearest = None
-    return V, overlaps
+    return V, overlaps, np.flatnonzero(limited)
+
+
+def shadow_push(
+    V: NDArray[np.float64],
+    B: NDArray[np.float64],
+    F: NDArray[np.int64],
+    candidates: NDArray[np.int64],
+    inward: NDArray[np.float64],
+    weights,
+    body_weights: NDArray[np.float64],
+    clearance: float,
+    *,
+    weld: Weld,
+) -> NDArray[np.float64]:
+    """Step 5a: fold vertices behind or inside a *foreign* body part (one they are not
+    skinned to: a forearm over torso cloth), seen along their inward direction, go to
+    that part's far side, between it and their own body.
+
+    Each candidate vertex casts a ray from where it is along ``inward`` (n, 3) unit (its
+    own body's direction); the hits on the posed body (B (m, 3), F (f, 3)) are own or
+    foreign by :func:`ownness` >= 1/2 of the hit point's interpolated body weights. If the
+    ray meets a foreign part before its own body, the vertex moves along the ray to the
+    last foreign exit before the first own hit plus ``clearance`` (at most to the own
+    hit less the clearance). The move is the chord of the part the ray crosses, which
+    goes to 0 where the ray grazes it: a foreign part that sweeps through the cloth
+    carries it round on the own body's side continuously, with no turn-over at the
+    part's middle (where the closest side changes). Displacements go through ``weld``.
+    V is moved in place and returned.
+    """
+    import igl
+
+    cand = np.asarray(candidates, np.int64)
+    if len(cand) == 0:
+        return V
+    U = np.take(inward, cand, axis=0)
+    cand = cand[np.einsum("ij,ij->i", U, U) > 0.5]
+    if len(cand) == 0:
+        return V
+    U = np.ascontiguousarray(np.take(inward, cand, axis=0))
+    B = np.ascontiguousarray(B, dtype=np.float64)
+    F = np.ascontiguousarray(F, dtype=np.int64)
+    tree = igl.AABB()
+    tree.init(B, F)
+    P = np.ascontiguousarray(V[cand])
+    hits = tree.intersect_ray(B, F, P, U)
+    cnt = np.fromiter(map(len, hits), np.int64, len(hits))
+    if cnt.sum() == 0:
+        return V
+    H = np.array([h for hh in hits for h in hh], dtype=np.float64).reshape(-1, 4)
+    ray = np.repeat(np.arange(len(cand)), cnt)
+    f, t, bu, bv = H[:, 0].astype(np.int64), H[:, 1], H[:, 2], H[:, 3]
+    keep = t > 0.0
+    ray, f, t, bu, bv = ray[keep], f[keep], t[keep], bu[keep], bv[keep]
+    order = np.lexsort((t, ray))
+    ray, f, t, bu, bv = ray[order], f[order], t[order], bu[order], bv[order]
+    corners = np.take(F, f, axis=0)
+    bary = np.stack([1.0 - bu - bv, bu, bv], axis=1)
+    wb = np.einsum("hc,hcj->hj", bary, np.take(body_weights, corners, axis=0))
+    wv = weights[cand[ray]]
+    wv = wv.toarray() if hasattr(wv, "toarray") else np.asarray(wv)
+    own = ownness(wv, wb) >= 0.5
+    # Exits: the ray leaves the part there (outward face normal along the ray).
+    A = np.take(B, corners[:, 0], axis=0)
+    n = np.cross(np.take(B, corners[:, 1], axis=0) - A, np.take(B, corners[:, 2], axis=0) - A)
+    leaving = np.einsum("ij,ij->i", n, np.take(U, ray, axis=0)) > 0.0
+    # First own hit per ray (inf: none).
+    t_own = np.full(len(cand), np.inf)
+    np.minimum.at(t_own, ray[own], t[own])
+    before = ~own & (t < t_own[ray]) & leaving
+    t_out = np.full(len(cand), -np.inf)
+    np.maximum.at(t_out, ray[before], t[before])
+    go = np.isfinite(t_out) & np.isfinite(t_own)
+    if not go.any():
+        return V
+    move = np.minimum(t_out[go] + clearance, t_own[go] - clearance)
+    move = np.maximum(move, 0.0)
+    D = np.zeros_like(V)
+    D[cand[go]] = move[:, None] * U[go]
+    V += weld(D)
+    return V
 
 
 def exact_pass(
@@ -234,18 +407,21 @@ def exact_pass(
     B: NDArray[np.float64],
     F: NDArray[np.int64],
     clearance: float,
+    skip: NDArray[np.int64] | None = None,
 ) -> NDArray[np.float64]:
     """Step 6: every vertex of V (n, 3) cm inside the posed body mesh (B (m, 3) cm, F
     (f, 3)) by libigl's fast winding number goes to its closest body point (AABB tree)
     plus the clearance; up to three rounds, on the vertices just moved. Right for any
     closed meshes, unions of overlapping ones included (two trees built per call).
-    V is moved in place and returned."""
+    ``skip``: indices of vertices left where they are (step 5's released ones: their
+    closest point is on the far side of a thin part half the time, a jump). V is moved
+    in place and returned."""
     import igl
 
     B = np.ascontiguousarray(B, dtype=np.float64)
     F = np.ascontiguousarray(F, dtype=np.int64)
     tree = None
-    idx = np.arange(len(V))
+    idx = np.arange(len(V)) if skip is None else np.setdiff1d(np.arange(len(V)), skip)
     for _ in range(3):
         P = np.ascontiguousarray(V[idx])
         inside = np.flatnonzero(igl.fast_winding_number(B, F, P) >= 0.5)

@@ -72,19 +72,32 @@ welds and attachments that keep the garment closed) and
    of those gets its exact local signed distance (closest point on the one-rings of its
    two nearest body vertices, angle-weighted pseudonormal sign: :class:`PosedSurface`)
    and moves out along the pseudonormal by the same smooth ramp, capped (up to four
-   rounds, each on what the last moved); no vertex snaps to a closest point. (The
-   pseudonormal still turns over where a vertex crosses the middle of a thin part, a
-   swinging hand passing through the shirt's side: the cap bounds that jump.) A vertex caught in
-   a crease narrower than twice the clearance (a skirt's hem between thigh and calf in a
-   deep squat) cannot be the clearance away from both sides and may stay up to the
-   clearance inside one of them.
+   rounds, each on what the last moved); no vertex snaps to a closest point. *Release*:
+   the pseudonormal turns over where a vertex crosses the middle of a thin part (a
+   swinging forearm sinking through the shirt's side): the push jumps there by the
+   part's thickness. With ``release`` > 0 each body vertex has its rest medial depth
+   (:func:`usdgarment.dress.collisions.medial_depth`: about the radius of a limb); a
+   vertex's total push is at most ``SLOPE`` times (``release`` times the medial depth
+   at its closest point less its depth), smoothly, so the push falls to 0 before the
+   middle and the response stays continuous: a vertex that deep stays inside that part
+   until it has passed. A vertex caught in a crease narrower than twice the clearance (a
+   skirt's hem between thigh and calf in a deep squat) cannot be the clearance away
+   from both sides and may stay up to the clearance inside one of them.
+5a. *Shadow* (``shadow``, off by default), before step 5: a vertex whose nearest body
+   vertex belongs to a part it is not skinned to (:func:`collisions.ownness` of the skin
+   weights) casts a ray towards its own part (its rest direction from that part's
+   surface, carried as a normal by its blended transform); if a foreign part lies on
+   the ray before its own body, the vertex goes to that part's far side plus the
+   clearance (libigl's AABB ray casts on the posed body).
 6. *Exact pass* (``exact_pass``): the local sign of step 5 is exact on a closed manifold
    body that does not intersect itself. A posed body does intersect itself (the calf
    inside the thigh in a squat, the forearm in the upper arm at a bent elbow), and there
    the nearest sheet can be one inside another part; step 5 sees it when the two
    one-rings disagree where the vertices end up. Then (``"auto"``), or always
    (``"always"``), every vertex is signed by libigl's fast winding number and whatever
-   is inside goes to its closest surface point (AABB tree) plus the clearance.
+   is inside goes to its closest surface point (AABB tree) plus the clearance, except
+   the vertices step 5 released (there the closest point is on the far side of the
+   thin part half the time: a jump).
 
 Every step is a fixed sequence of Lipschitz maps of the skinning transforms, so a
 frame's folds are a continuous function of its own pose (no warm start from another
@@ -140,6 +153,7 @@ _NUMBER_OPTIONS = (
     "stretch_limit",
     "limit_iterations",
     "seam_blend",
+    "release",
 )
 
 log = logging.getLogger(__name__)
@@ -183,6 +197,21 @@ class Dressing:
     limit_iterations : step 2b's local / global steps (0: no strain limiting).
     seam_blend : step 2's rounds of averaging the control points' skin weights over the
         control graph (0: off).
+    release : step 5's release, in (0, 1] (0: off). A fold vertex deeper inside a body
+        part than ``release`` times that part's medial depth (about its radius) at the
+        closest point is not pushed out, and shallower ones at most by a smooth, steep
+        fall-off of the margin: the push is continuous in the pose where a thin part (a
+        swinging forearm) passes through the cloth, at the price of cloth left inside
+        it meanwhile (:func:`usdgarment.dress.collisions.posed_pass`). Off, the push
+        turns over (by the part's thickness) as the part's middle passes the vertex.
+    shadow : step 5a before step 5 (off by default): every fold vertex near a body part
+        it is not skinned to (a forearm over torso cloth) casts a ray towards its own
+        part; one that meets a foreign part before its own body goes to that part's far
+        side plus the clearance (:func:`usdgarment.dress.collisions.shadow_push`): cloth
+        stays outside and between the foreign part and its own body. It turns the
+        jump as a swinging forearm's middle passes into one as its silhouette reaches
+        the vertex's ray (no push that keeps cloth outside is continuous there), and
+        costs an AABB tree and a ray per candidate vertex per pose.
 
     Attributes
     ----------
@@ -221,6 +250,8 @@ class Dressing:
         stretch_limit: float = 1.03,
         limit_iterations: int = 4,
         seam_blend: int = 4,
+        release: float = 0.0,
+        shadow: bool = False,
     ):
         if len(patterns) == 0:
             raise ValueError("patterns is empty")
@@ -235,6 +266,7 @@ class Dressing:
             stretch_limit=stretch_limit,
             limit_iterations=limit_iterations,
             seam_blend=seam_blend,
+            release=release,
         )
         lam = _fabric(fabric).lam if isinstance(fabric, str) else float(fabric)
         self.body = body
@@ -337,6 +369,8 @@ class Dressing:
         V0 = self._evaluate(self._c_posed_rest) + self._detail
         self.rest_points = V0
         self._v_grad = field.gradient(V0)
+        # Step 5a's inward directions at rest: towards each vertex's own part.
+        self._v_own_normal = self._own_normals(V0) if posed_pass and shadow else None
         self._v_idx, self._v_w = self._transfer(V0, self.vertex_offsets)
         self._c_W = skin_weights.weight_matrix(self._c_idx, self._c_w, J)
         W = skin_weights.weight_matrix(self._v_idx, self._v_w, J)
@@ -352,6 +386,18 @@ class Dressing:
         # Steps 5-6: the body's topology once; its posed points, normals and k-d tree for
         # the last pose asked for (a shot of thousands of frames must not hold one each).
         self._surface = PosedSurface(body.faces, len(body.points)) if posed_pass else None
+        self.release = float(release)
+        self.shadow = bool(shadow)
+        # Step 5's own-ness: the body's skin weights per vertex (dense (m, J)).
+        self._body_W = None
+        if posed_pass and self.shadow:
+            Wb = skin_weights.weight_matrix(body.joint_indices, body.joint_weights, J)
+            self._body_W = np.ascontiguousarray(Wb.toarray())
+        self._medial = None
+        if posed_pass and self.release > 0:  # step 5's release: the rest medial depth
+            rest = PosedSurface(body.faces, len(body.points))
+            rest.set_geometry(body.points)
+            self._medial = collisions.medial_depth(field, rest.points, rest.vertex_normals)
         self._surface_pose = -1
         self._tree_pose = -1
         log.info(
@@ -384,6 +430,8 @@ class Dressing:
         for name in ("limit_iterations", "seam_blend"):
             if options.get(name, 0) < 0:
                 raise ValueError(f"{name} must be >= 0, got {options[name]!r}")
+        if not 0.0 <= options.get("release", 0.0) <= 1.0:
+            raise ValueError(f"release must be in [0, 1], got {options['release']!r}")
         if not 0.0 <= options.get("gravity", 0.0) <= 1.0:
             raise ValueError(f"gravity must be in [0, 1], got {options['gravity']!r}")
 
@@ -402,6 +450,32 @@ class Dressing:
     def __getstate__(self) -> dict:
         # A SuperLU factorisation does not pickle: it is made again on first use.
         return {**self.__dict__, "_k_lu": None}
+
+    def _own_normals(self, P):
+        """(n, 3) unit outward directions of the rest points P (the fold vertices, in
+        :attr:`vertex_offsets` order) from their own part's body surface (the gradient of
+        the distance to that part's ``BodyPart.skin_faces``; its closest triangle's normal
+        within 1 mm of it)."""
+        import igl
+
+        out = np.zeros_like(P)
+        part_of = {p: part for part in self.parts for p in part.panels}
+        B = np.ascontiguousarray(self.body.points, dtype=np.float64)
+        for i, pt in enumerate(self.patterns):
+            part = part_of.get(pt.panel)
+            skin = None if part is None else part.skin_faces
+            F = self.body.faces if skin is None else self.body.faces[skin]
+            F = np.ascontiguousarray(F, dtype=np.int64)
+            s = slice(self.vertex_offsets[i], self.vertex_offsets[i + 1])
+            Q = np.ascontiguousarray(P[s])
+            _, tri, C = igl.point_mesh_squared_distance(Q, B, F)
+            g = Q - C
+            n = np.linalg.norm(g, axis=1, keepdims=True)
+            A = B[F[tri, 0]]
+            fn = np.cross(B[F[tri, 1]] - A, B[F[tri, 2]] - A)
+            fn /= np.maximum(np.linalg.norm(fn, axis=1, keepdims=True), 1e-300)
+            out[s] = np.where(n > 0.1, g / np.maximum(n, 1e-300), fn)
+        return out
 
     def _forces(self, C, gravity, loose_gap, sleeve_push):
         """Step 1's displacements of the rest control points C (Nc, 3): gravity across
@@ -478,6 +552,17 @@ class Dressing:
     def control_points(self, k: int) -> NDArray[np.float64]:
         """(Nc,3) posed control points of all panels for pose index k (steps 1-2b)."""
         return self._controls(k)[0]
+
+    def uncollided(self, k: int) -> NDArray[np.float64]:
+        """(NV,3) the fold mesh for pose index k before any collision (steps 1-3): what
+        steps 4-6 of :meth:`pose` push out of the body (cm).
+
+        Example: ``dressing.pose(k) - dressing.uncollided(k)`` is the collisions' push.
+        """
+        M = self._transforms(k)
+        V = self._evaluate(*self._controls(k))
+        L = skin_weights.blend(self._v_W, M)[:, :3]
+        return V + np.einsum("nj,nji->ni", self._detail, L)
 
     def _controls(self, k):
         """Steps 1-2b for pose k: the control points and their reference normals (the
@@ -561,9 +646,11 @@ class Dressing:
                 dist[moved], j[moved] = self._surface.nearest(
                     np.take(V, moved, axis=0), 1, self._posed_reach
                 )
-            V, overlaps = self._posed_pass(V, k, dist, j)
+            V, overlaps, released = self._posed_pass(V, k, dist, j, Linv)
+        else:
+            released = None
         if self.exact_pass == "always" or (self.exact_pass == "auto" and overlaps):
-            V = self._exact_pass(V, k)
+            V = self._exact_pass(V, k, released)
         return V
 
     def _rest_push(self, V, L, t, Linv):
@@ -599,9 +686,11 @@ class Dressing:
         Linv = skin_weights.inv3_rows(np.ascontiguousarray(A.reshape(-1, 12).T))
         return A[:, :3], A[:, 3], Linv.T.reshape(-1, 3, 3)
 
-    def _exact_pass(self, V, k):
-        """Step 6 on pose k's posed body (:func:`usdgarment.dress.collisions.exact_pass`)."""
-        return collisions.exact_pass(V, self.body.posed_points[k], self.body.faces, self.clearance)
+    def _exact_pass(self, V, k, skip=None):
+        """Step 6 on pose k's posed body (:func:`usdgarment.dress.collisions.exact_pass`),
+        ``skip`` the vertices step 5 released."""
+        B = self.body.posed_points[k]
+        return collisions.exact_pass(V, B, self.body.faces, self.clearance, skip)
 
     def _screen_query(self, tree, V):
         """The nearest posed body vertex of every vertex of V within step 5's reach, once
@@ -609,10 +698,38 @@ class Dressing:
         tree.result()
         return self._surface.nearest(V, 1, self._posed_reach)
 
-    def _posed_pass(self, V, k, dist, j):
+    def _posed_pass(self, V, k, dist, j, Linv=None):
         """Step 5 on pose k's posed body (its geometry and k-d tree set), with the (n,1)
         distances to and indices of the nearest posed body vertex of every vertex of V
-        (:meth:`_screen_query`; :func:`usdgarment.dress.collisions.posed_pass`)."""
+        (:meth:`_screen_query`; :func:`usdgarment.dress.collisions.posed_pass`), after
+        step 5a with ``shadow`` on; Linv: the inverses of the vertices' blended linear
+        parts (step 5a's rays: the rest direction from the own part is a normal, mapped
+        by Linv^T)."""
+        if self._body_W is not None and Linv is not None:
+            u = -np.einsum("nj,nij->ni", self._v_own_normal, Linv)
+            u /= np.maximum(np.linalg.norm(u, axis=1, keepdims=True), 1e-12)
+            # Candidates: near the body, nearest body vertex not wholly their own part.
+            near = np.flatnonzero(np.isfinite(dist[:, 0]))
+            jb = np.minimum(j[near, 0], len(self._body_W) - 1)
+            wv = self._v_W[near].toarray()
+            o = collisions.ownness(wv, self._body_W[jb])
+            cand = near[o < 0.99]
+            V0 = V.copy()
+            V = collisions.shadow_push(
+                V,
+                self.body.posed_points[k],
+                self.body.faces,
+                cand,
+                u,
+                self._v_W,
+                self._body_W,
+                self.clearance,
+                weld=self._welded,
+            )
+            mv = np.flatnonzero(np.einsum("ij,ij->i", V - V0, V - V0) > 0.0)
+            if len(mv):
+                dist, j = dist.copy(), j.copy()
+                dist[mv], j[mv] = self._surface.nearest(V[mv], 1, self._posed_reach)
         return collisions.posed_pass(
             V,
             self._posed_surface(k),
@@ -623,6 +740,8 @@ class Dressing:
             clearance=self.clearance,
             width=self._ramp_width,
             weld=self._welded,
+            medial=self._medial,
+            release=self.release,
         )
 
     def _posed_surface(self, k):
