@@ -32,15 +32,6 @@ SLOW = {
 # prints the table as it stands). A name that gains one must leave this list (the test
 # says so); a new public name must come with its example.
 MISSING = {
-    "usdgarment.dress.collisions": {
-        "capped",
-        "exact_pass",
-        "field_push",
-        "posed_pass",
-        "ramp",
-        "rest_push",
-        "smooth_amount",
-    },
     "usdgarment.dress.pose": {"Dressing"},
 }
 

@@ -70,7 +70,20 @@ def capped(x: NDArray) -> NDArray[np.float64]:
     """``PUSH_CAP tanh(x / PUSH_CAP)``: x for small pushes, at most the cap for deep ones
     (smooth, 1-Lipschitz).
 
-    Example: ``capped(np.array([0.01]))`` is about 0.01; ``capped(np.array([9.0]))`` < 1.5.
+    Parameters
+    ----------
+    x : (n,) push-out amounts, cm (>= 0 in use).
+
+    Returns
+    -------
+    (n,) the capped amounts, cm.
+
+    Examples
+    --------
+    >>> capped(np.array([0.01, 9.0])).round(3).tolist()
+    [0.01, 1.5]
+    >>> bool(capped(np.array([9.0]))[0] < PUSH_CAP)
+    True
     """
     return PUSH_CAP * np.tanh(x / PUSH_CAP)
 
@@ -80,7 +93,19 @@ def ramp(d: NDArray, clearance: float, width: float) -> NDArray[np.float64]:
     ``clearance - width``, 0 above ``clearance + width``, a quadratic between (C1,
     1-Lipschitz in d, and d + ramp(d) >= clearance - width / 4 wherever it acts).
 
-    Example: ``ramp(np.array([-1.0, 0.2, 1.0]), 0.2, 0.1)`` is ``[1.2, 0.025, 0]``.
+    Parameters
+    ----------
+    d : (n,) signed distances to the body, cm (negative inside).
+    clearance, width : cm; the distance aimed at and the half width of the quadratic.
+
+    Returns
+    -------
+    (n,) push-out amounts, cm, >= 0.
+
+    Examples
+    --------
+    >>> ramp(np.array([-1.0, 0.2, 1.0]), 0.2, 0.1).round(3).tolist()
+    [1.2, 0.025, 0.0]
     """
     x = clearance + width - d
     return np.where(x >= 2.0 * width, x - width, np.where(x > 0.0, x * x / (4.0 * width), 0.0))
@@ -98,7 +123,22 @@ def field_push(
     each point's rest place: fixed, so the push turns continuously with the pose; the
     gradient at q switches across the medial axis of the body, where inverse skinning
     takes armpit cloth with the arm raised); 0 outside the field's box, which reaches
-    beyond the body by more than the ramp."""
+    beyond the body by more than the ramp.
+
+    Examples
+    --------
+    The field of a sphere of radius 10 cm (sampled analytically every cm); a point 0.5
+    cm inside goes out past the surface, one 4 cm outside stays:
+
+    >>> x = np.arange(-15.0, 16.0)
+    >>> X, Y, Z = np.meshgrid(x, x, x, indexing="ij")
+    >>> field = DistanceField(np.sqrt(X**2 + Y**2 + Z**2) - 10.0, [-15.0] * 3, 1.0)
+    >>> q = np.array([[9.5, 0, 0], [0, 14.0, 0]])
+    >>> G = np.array([[1.0, 0, 0], [0, 1, 0]])  # the outward directions
+    >>> D = field_push(field, q, G, clearance=0.2, width=0.1)
+    >>> np.linalg.norm(q + D, axis=1).round(2).tolist(), D[1].tolist()
+    ([10.15, 14.0], [0.0, 0.0, 0.0])
+    """
     lo, hi = field.bounds
     out = np.zeros_like(q)
     inb = np.flatnonzero(np.all((q > lo) & (q < hi), axis=1))
@@ -129,7 +169,20 @@ def medial_depth(
     field : the rest body's distance field; points, normals : (n, 3) rest surface points
         (cm) and their unit outward normals.
 
-    Example: on a sphere of radius 10 cm, about 10 for every point.
+    Returns
+    -------
+    (n,) medial depths, cm, >= ``floor``.
+
+    Examples
+    --------
+    On a sphere of radius 10 cm, the depth of its centre:
+
+    >>> x = np.arange(-15.0, 16.0)
+    >>> X, Y, Z = np.meshgrid(x, x, x, indexing="ij")
+    >>> field = DistanceField(np.sqrt(X**2 + Y**2 + Z**2) - 10.0, [-15.0] * 3, 1.0)
+    >>> P = np.array([[10.0, 0, 0], [0, 0, -10]])
+    >>> medial_depth(field, P, P / 10.0).round(1).tolist()
+    [10.0, 10.0]
     """
     s = np.arange(0.0, reach + 0.5 * step, step)
     out = np.zeros(len(points))
@@ -150,8 +203,16 @@ def ownness(
     exactly 0 for a foreign part such as a forearm over torso cloth, exactly 1 for the
     torso under it).
 
-    Example: ``ownness(np.eye(2), np.eye(2)[::-1])`` is ``[0, 0]``; with ``np.eye(2)``
-    itself, ``[1, 1]``.
+    Returns
+    -------
+    (n,) own-ness in [0, 1].
+
+    Examples
+    --------
+    Skinned to the other joint (foreign), then to the same one (own):
+
+    >>> ownness(np.eye(2), np.eye(2)[::-1]).tolist(), ownness(np.eye(2), np.eye(2)).tolist()
+    ([0.0, 0.0], [1.0, 1.0])
     """
     dot = np.einsum("ij,ij->i", weights, body_weights)
     norm = np.sqrt(np.einsum("ij,ij->i", weights, weights))
@@ -169,7 +230,28 @@ def smooth_amount(
 ) -> NDArray[np.float64]:
     """The smooth envelope over each panel's (NR, NC) vertex grid of a push-out amount
     per vertex (n,): the 3 x 3 maximum, then the 5 x 5 mean, never below the amount
-    itself (both filters are Lipschitz in their input: no switch)."""
+    itself (both filters are Lipschitz in their input: no switch).
+
+    Parameters
+    ----------
+    amount : (n,) push-out amounts, cm, the panels' vertices one after the other.
+    grid_shapes : (NR, NC) per panel, row-major vertex grids.
+    vertex_offsets : (P+1,) start of each panel's vertices in ``amount``.
+
+    Returns
+    -------
+    (n,) the envelope, cm.
+
+    Examples
+    --------
+    One push in the middle of a 7 x 7 grid spreads over the grid, smoothly:
+
+    >>> a = np.zeros(49)
+    >>> a[24] = 1.0
+    >>> s = smooth_amount(a, [(7, 7)], np.array([0, 49]))
+    >>> int((s > 0).sum()), float(s.max()), bool(np.all(s >= a))
+    (49, 1.0, True)
+    """
     out = amount.copy()
     for i, shape in enumerate(grid_shapes):
         s = slice(vertex_offsets[i], vertex_offsets[i + 1])
@@ -209,6 +291,23 @@ def rest_push(
     Returns
     -------
     The new V, and the indices of the vertices it moved by more than ``REQUERY_CM``.
+
+    Examples
+    --------
+    Identity transforms (the rest pose) and the field of a sphere of radius 10 cm: a
+    vertex 0.5 cm inside ends about the clearance outside, one 4 cm outside stays:
+
+    >>> x = np.arange(-15.0, 16.0)
+    >>> X, Y, Z = np.meshgrid(x, x, x, indexing="ij")
+    >>> field = DistanceField(np.sqrt(X**2 + Y**2 + Z**2) - 10.0, [-15.0] * 3, 1.0)
+    >>> V = np.array([[9.5, 0, 0], [0, 14.0, 0]])
+    >>> L, t = np.tile(np.eye(3), (2, 1, 1)), np.zeros((2, 3))
+    >>> W, far = rest_push(
+    ...     V, L, t, L, field, V / np.linalg.norm(V, axis=1, keepdims=True), 0.2, 0.1,
+    ...     smooth=None, weld=lambda D: D,
+    ... )
+    >>> np.linalg.norm(W, axis=1).round(2).tolist(), far.tolist()
+    ([10.21, 14.0], [0])
     """
     q = np.einsum("nj,nji->ni", V - t, Linv)
     lo, hi = field.bounds  # beyond the box (10 cm round the body) no push
@@ -274,6 +373,26 @@ def posed_pass(
     The moved V; whether the posed body was seen intersecting itself near the garment
     (the two one-rings disagreeing on the sign where the vertices end up); the indices
     of the vertices whose push the release limited (left inside a thin part on purpose).
+
+    Examples
+    --------
+    A sphere of radius 10 cm as the posed body; a vertex 0.2 cm inside it ends at least
+    ``clearance - width / 4`` outside, one far away is not asked:
+
+    >>> import trimesh
+    >>> from usdgarment.dress._posed_surface import PosedSurface
+    >>> m = trimesh.creation.icosphere(subdivisions=2, radius=10.0)
+    >>> B, F = np.asarray(m.vertices), np.asarray(m.faces, np.int64)
+    >>> S = PosedSurface(F, len(B))
+    >>> S.set_points(B)
+    >>> V = np.array([[0.3, 0.2, 9.8], [0.0, 0.0, 20.0]])
+    >>> dist, j = S.nearest(V, 1, 5.0)
+    >>> W, overlaps, limited = posed_pass(
+    ...     V.copy(), S, dist, j, screen=0.35, reach=5.0, clearance=0.2, width=0.1,
+    ...     weld=lambda D: D,
+    ... )
+    >>> bool(S.signed_distance(W[:1], k=2)[0][0] > 0.17), W[1].tolist(), overlaps
+    (True, [0.0, 0.0, 20.0], False)
     """
     S = surface
     B, Nv = S.points, S.vertex_normals
@@ -348,6 +467,30 @@ def shadow_push(
     carries it round on the own body's side continuously, with no turn-over at the
     part's middle (where the closest side changes). Displacements go through ``weld``.
     V is moved in place and returned.
+
+    Parameters
+    ----------
+    V : (n, 3) fold vertices, cm; candidates : indices of the ones asked.
+    weights : (n, J) their skin weights (dense or sparse); body_weights : (m, J) the
+        posed body's per vertex.
+    clearance : cm.
+
+    Examples
+    --------
+    An own sphere of radius 10 cm (joint 0) and a foreign one of radius 3 cm (joint 1)
+    between it and a vertex at z = 20 cm: the vertex goes between the two:
+
+    >>> import trimesh
+    >>> own = trimesh.creation.icosphere(subdivisions=2, radius=10.0)
+    >>> arm = trimesh.creation.icosphere(subdivisions=2, radius=3.0)
+    >>> B = np.r_[own.vertices, arm.vertices + [0, 0, 15.0]]
+    >>> F = np.r_[own.faces, arm.faces + len(own.vertices)].astype(np.int64)
+    >>> BW = np.repeat(np.eye(2), [len(own.vertices), len(arm.vertices)], axis=0)
+    >>> V = np.array([[0.3, 0.2, 20.0]])
+    >>> inward = np.array([[0.0, 0, -1]])
+    >>> W = shadow_push(V, B, F, np.array([0]), inward, np.eye(2)[:1], BW, 0.2, weld=lambda D: D)
+    >>> bool(10.0 < W[0, 2] < 12.0)
+    True
     """
     import igl
 
@@ -415,7 +558,20 @@ def exact_pass(
     closed meshes, unions of overlapping ones included (two trees built per call).
     ``skip``: indices of vertices left where they are (step 5's released ones: their
     closest point is on the far side of a thin part half the time, a jump). V is moved
-    in place and returned."""
+    in place and returned.
+
+    Examples
+    --------
+    A vertex 1 cm inside a sphere of radius 10 cm (its flat faces are a little inside
+    the sphere) goes to the clearance outside the mesh; one outside stays:
+
+    >>> import trimesh
+    >>> m = trimesh.creation.icosphere(subdivisions=2, radius=10.0)
+    >>> V = np.array([[0.3, 0.2, 9.0], [0, 0, 15.0]])
+    >>> W = exact_pass(V, np.asarray(m.vertices), np.asarray(m.faces), clearance=0.2)
+    >>> np.linalg.norm(W, axis=1).round(1).tolist()
+    [10.1, 15.0]
+    """
     import igl
 
     B = np.ascontiguousarray(B, dtype=np.float64)
