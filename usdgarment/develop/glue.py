@@ -45,8 +45,7 @@ class Glue:
     ``AᵀA + A``) is computed once per set of fixed vertices, the blocks are cut out of K
     already in that order, and every iteration factors ``K_ff`` once with SuperLU
     (``scipy.sparse.linalg.splu``, symmetric mode, no pivoting, natural order) and solves
-    the three right-hand sides with that one factorisation. CHOLMOD (scikit-sparse, not
-    installed) could factor faster; the measurements are in docs/develop/README.md.
+    the three right-hand sides with that one factorisation.
 
     Parameters
     ----------

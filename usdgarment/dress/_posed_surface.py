@@ -1,7 +1,7 @@
 """Signed distance to the posed body near its surface, without a per-pose tree of triangles.
 
 Per pose :class:`PosedSurface` builds only a k-d tree of the posed body *vertices*
-(pykdtree, 0.7 ms for the mannequin's 13k points); the signed distance of a query point
+(pykdtree); the signed distance of a query point
 is then taken to the triangles around its ``k`` nearest vertices (their one-rings): the
 exact closest point on those triangles (Ericson, *Real-Time Collision Detection*, 5.1.5;
 the distance field's kernel) and the sign of the angle-weighted pseudonormal of the
@@ -34,7 +34,7 @@ from usdgarment.geometry.triangles import triangle_constants as _triangle_consta
 
 # pykdtree's queries run on GNU OpenMP threads, whose pool does not survive a fork (a
 # child's first query would hang): a process forked from one that has posed a garment uses
-# scipy's k-d tree instead (the same nearest vertices; 1.6 times slower).
+# scipy's k-d tree instead (the same nearest vertices, slower).
 _FORKED = False
 
 

@@ -52,7 +52,7 @@ welds and attachments that keep the garment closed) and
    (:func:`usdgarment.dress.seams.seam_falloff`), so a pulled armhole row does not
    stretch one row of triangles.
 4. *Collisions of the refined vertices.* The distance field is that of the rest body.
-   Rather than building a field per pose (3 s each for the mannequin at 1 cm), each
+   Rather than building a field per pose (seconds each for the mannequin), each
    refined vertex has skin weights (from the nearest rest body point, bound at set-up;
    a welded or attached vertex takes those of the vertices it follows); per pose it is
    pulled back to rest space by the inverse of its blended skinning transform and pushed
@@ -112,8 +112,8 @@ the buckling-mesh evaluation (panels of one grid shape stacked), step 4 (one tri
 field lookup per refined vertex, the ramp for those near the body), step 5's local
 distances for the vertices near the body. On a worker thread: the refined vertices'
 blended transforms and the posed body's k-d tree and normals beside the evaluation,
-then step 5's nearest-vertex query (pykdtree, without the GIL) beside step 4. A pose where the body
-intersects itself near the garment adds step 6's winding numbers (about 70 ms).
+then step 5's nearest-vertex query (pykdtree, without the GIL) beside step 4. A pose where
+the body intersects itself near the garment adds step 6's winding numbers.
 """
 
 from __future__ import annotations
@@ -172,7 +172,7 @@ class Dressing:
     fabric : a fabric name (``usdgarment.folds.fabric``) or lambda in cm^0.5 (Eq. 7).
     clearance : smallest distance to the body in cm (default 2 mm).
     subdiv : refined quads per control-grid cell side of the buckling mesh (3: a patch is
-        6 x 6 quads; 4 looks the same on the examples and costs 1.8 times as much).
+        6 x 6 quads; 4 looks the same on the examples and costs more).
     gravity : in [0, 1], the fraction of its gap to the body by which a loose control point
         is pulled across the axis (0: off).
     loose_gap : cm; control points closer than this to the rest body are not loose.
@@ -190,8 +190,8 @@ class Dressing:
         out wrongly).
     exact_pass : step 6: ``"auto"`` (default) when step 5 finds the posed body
         intersecting itself near the garment, or always when ``posed_pass`` is off;
-        ``"always"``; ``"never"``. It costs about 60 ms per pose for the shirt (libigl's
-        winding-number octree and AABB tree of the posed body, built per pose).
+        ``"always"``; ``"never"``. It builds libigl's winding-number octree and AABB tree
+        of the posed body per pose.
     stretch_limit : step 2b, the longest a control-grid edge may be, in times its
         pattern length (>= 1; 1.03 by default).
     limit_iterations : step 2b's local / global steps (0: no strain limiting).
@@ -226,6 +226,7 @@ class Dressing:
         :meth:`control_points` (row-major (nr, nc) grids).
     n_vertices : NV.
     rest_points : (NV,3) float64, the folds mesh in the rest pose before collisions (cm).
+
     """
 
     def __init__(

@@ -29,13 +29,12 @@ __all__ = ["ANCHOR", "PUSH_STEPS", "StrainConstraints", "limit_strain", "strain_
 # where skinning would stretch the cloth, the cloth slides instead. The pull of a whole
 # sleeve (hundreds of points) is held by the few constraints across its armhole, so
 # each of those is stretched by about ANCHOR times the sleeve's points times how far
-# they slid: 0.002 left the raised sleeves' armhole threads at 2-4 times their length.
+# they slid.
 ANCHOR = 0.0002
 # The push out of the body follows only the last PUSH_STEPS local / global steps: an
 # earlier push, along the field gradient at each point's rest place, undoes the sliding
-# that the next steps would make (the raised sleeves' cloth ended 1.43 times its area
-# with a push after each of four steps). After two steps only, a squatting skirt's hem
-# was pulled 1.7 cm into the thighs; three keep it out.
+# that the next steps would make; too few pushes leave cloth inside the body where the
+# last steps pull it in (a squatting skirt's hem into the thighs).
 PUSH_STEPS = 3
 
 
