@@ -31,9 +31,7 @@ SLOW = {
 # Public names that still have no example, by module (`python tests/test_docstring_examples.py`
 # prints the table as it stands). A name that gains one must leave this list (the test
 # says so); a new public name must come with its example.
-MISSING = {
-    "usdgarment.dress.pose": {"Dressing"},
-}
+MISSING = {}
 
 
 def _has_example(obj) -> bool:

@@ -227,6 +227,33 @@ class Dressing:
     n_vertices : NV.
     rest_points : (NV,3) float64, the folds mesh in the rest pose before collisions (cm).
 
+    Examples
+    --------
+    The capsule test body in its rest pose and moved 5 cm along x (pose 1), and a tube of
+    radius 13 cm around its torso (two panels, exact patterns; the torso's cross-section
+    is 15 x 10 cm, so the tube is pushed out where it is inside):
+
+    >>> from usdgarment.body import capsule_body
+    >>> from usdgarment.dress import penetration
+    >>> from usdgarment.dress._tube import tube_garment
+    >>> c = capsule_body()
+    >>> M = np.tile(np.eye(4), (2, len(c.joint_names), 1, 1))
+    >>> M[1, :, 3, 0] = 5.0  # pose 1: every joint 5 cm along x (row vectors)
+    >>> body = Body.from_arrays(
+    ...     c.points, c.faces, joint_names=c.joint_names, joint_parents=c.joint_parents,
+    ...     joint_indices=c.joint_indices, joint_weights=c.joint_weights,
+    ...     bind_transforms=c.bind_transforms, skinning_transforms=M,
+    ... )
+    >>> field = DistanceField.from_mesh(body.points, body.faces, voxel=2.0)
+    >>> garment, patterns = tube_garment(13.0, 106.0, 126.0)
+    >>> d = Dressing(garment, patterns, body, field, "cotton", posed_pass=False)
+    >>> d.n_poses, len(d.meshes), d.faces.shape[1], d.pattern_uv.shape == (d.n_vertices, 2)
+    (2, 2, 3, True)
+    >>> V0, V1 = d.pose(0), d.pose(1)
+    >>> V0.shape == (d.n_vertices, 3), bool(np.allclose(V1 - V0, [5.0, 0, 0]))
+    (True, True)
+    >>> penetration(V0, body.posed_points[0], body.faces)[0]  # vertices > 3 mm inside
+    0
     """
 
     def __init__(
