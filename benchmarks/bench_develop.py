@@ -25,9 +25,8 @@ import scipy.sparse.linalg as spla
 
 from usdgarment.develop import approximate_with_history
 from usdgarment.develop.glue import Glue
-from usdgarment.develop.local_fit import fit_normals
-from usdgarment.develop.transform import _transform
-from usdgarment.geometry import face_normals
+from usdgarment.develop.local_fit import local_fit
+from usdgarment.develop.transform import transform_triangles
 
 
 def _panel(k):
@@ -53,16 +52,14 @@ def _iteration_seconds(V, F, repeat, **options):
 
 
 def _solve_seconds(V, F, repeat=3):
-    """One glue solve of this mesh: assemble nothing, factor K_ff and solve 3 columns."""
-    from usdgarment.develop._mesh import ring_matrix
-
+    """One glue solve of this mesh: assemble nothing, factor K_ff and solve 3 columns
+    (free: every vertex but the component's anchor, its first vertex, as ``Glue`` fixes)."""
     n = len(V)
-    R = ring_matrix(F, np.zeros(len(F), np.int64), np.zeros((0, 2), np.int64), n, 2)
-    fit = fit_normals(face_normals(V, F), R)
-    moved = _transform(V, F, fit.axis, fit.cos_theta, fit.plane, np.zeros(n, bool))
+    fit = local_fit(V, F)
+    moved = transform_triangles(V, F, fit.axis, fit.cos_theta, fit.plane)
     glue = Glue(F, n)
     K, b = glue.matrix(moved.P)
-    free = glue._free
+    free = np.flatnonzero(~glue.pinned)[1:]
     Kff = K.tocsr()[free][:, free].tocsc()
     rhs = b[free]
     best = np.inf

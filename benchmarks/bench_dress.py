@@ -27,7 +27,7 @@ from pathlib import Path
 import numpy as np
 
 
-def _inputs(name):
+def dress_inputs(name):
     from usdgarment import resource_dir
     from usdgarment.pipeline import run
     from usdgarment.products import patterns_of
@@ -46,7 +46,7 @@ def bench_dress():
 
     name = "shirt" if (resource_dir("examples") / "shirt" / "shirt.usda").exists() else "skirt"
     t0 = time.perf_counter()
-    result, pats = _inputs(name)
+    result, pats = dress_inputs(name)
     body = result.body
     out = {"example_is_shirt": int(name == "shirt"), "inputs_s": time.perf_counter() - t0}
     t0 = time.perf_counter()

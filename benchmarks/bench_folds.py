@@ -15,22 +15,19 @@ import time
 import numpy as np
 
 from usdgarment.folds import BucklingMesh, cylinder, fabric
-from usdgarment.folds.cylinder import _cylinder_layout, _posed_rings, _tube_points
+from usdgarment.folds.cylinder import cylinder_controls
 
 R, H = 8.0, 33.0
 
 
 def bench_folds() -> dict:
     lam = fabric("cotton").lam
-    mesh, n, rows, phi, y = _cylinder_layout(R, H, lam, 6)
-    rest = mesh._rest
+    mesh, rest, P = cylinder_controls(R, H, lam, 0.3, 40.0, 0.1, subdiv=6)
     times = []
     for _ in range(3):
         t0 = time.perf_counter()
         BucklingMesh(rest, periodic=True, subdiv=6)
         times.append(time.perf_counter() - t0)
-    r, yy, psi = _posed_rings(R, H, y, n, 0.3, 40.0, 0.1)
-    P = _tube_points(r, yy, psi, phi)
     mesh.evaluate(P)  # warm up
     ev = []
     for _ in range(30):

@@ -14,7 +14,7 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parents[1]))
 sys.path.insert(0, str(HERE.parents[1] / "benchmarks"))
 
-from bench_dress import _inputs  # noqa: E402
+from bench_dress import dress_inputs  # noqa: E402
 
 from usdgarment.body.skinning import linear_blend_skin  # noqa: E402
 from usdgarment.preview import render, save_png  # noqa: E402
@@ -54,7 +54,7 @@ def _around(body, joint, pose, half):
 def _dress(name, **options):
     """The example made by the pipeline and dressed as ``process`` does, with ``options``
     for ``Dressing``; returns (body, dressing, make another dressing)."""
-    result, pats = _inputs(name)
+    result, pats = dress_inputs(name)
 
     def make(**kw):
         return dressing_of(result, pats, None, **kw)

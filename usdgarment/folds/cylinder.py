@@ -22,7 +22,7 @@ from numpy.typing import NDArray
 from usdgarment.folds.buckling_mesh import BucklingMesh
 from usdgarment.folds.diamond import diamond_count
 
-__all__ = ["cylinder"]
+__all__ = ["cylinder", "cylinder_controls"]
 
 
 def _finite(x, name: str) -> float:
@@ -157,7 +157,56 @@ def cylinder(
     if not 0.0 <= axis_folds < 1.0:
         raise ValueError(f"axis_folds must be in [0, 1), got {axis_folds}")
     twist = _finite(twist_deg, "twist_deg")
+    mesh, _, posed = _controls(radius, height, lam, compression, twist, axis_folds, subdiv)
+    V = mesh.evaluate(posed)
+    return V, mesh.faces.copy()
+
+
+def _controls(radius, height, lam, compression, twist, axis_folds, subdiv):
     mesh, n, _, phi, y = _cylinder_layout(radius, height, lam, int(subdiv))
     r, yy, psi = _posed_rings(radius, height, y, n, compression, twist, axis_folds)
-    V = mesh.evaluate(_tube_points(r, yy, psi, phi))
-    return V, mesh.faces.copy()
+    rest = _tube_points(np.full_like(y, radius), y, np.zeros_like(y), phi)
+    return mesh, rest, _tube_points(r, yy, psi, phi)
+
+
+def cylinder_controls(
+    radius: float,
+    height: float,
+    fabric_lambda: float,
+    compression: float = 0.0,
+    twist_deg: float = 0.0,
+    axis_folds: float = 0.0,
+    *,
+    subdiv: int = 6,
+) -> tuple[BucklingMesh, NDArray[np.float64], NDArray[np.float64]]:
+    """The pieces of :func:`cylinder` before evaluation: its buckling mesh (precomputed
+    once per layout and shared), the rest and the posed control rings (Sec. 5.3).
+
+    ``mesh.evaluate(posed)`` is :func:`cylinder`'s V. The parameters are
+    :func:`cylinder`'s (checked there; here taken as given).
+
+    Returns
+    -------
+    mesh : the :class:`BucklingMesh` of the tube (periodic around it).
+    rest : (rows, 2n, 3) float64, cm, the control rings at rest (radius, heights y).
+    posed : (rows, 2n, 3) float64, cm, the control rings compressed, twisted and shrunk.
+
+    Examples
+    --------
+    >>> from usdgarment.folds import fabric
+    >>> mesh, rest, posed = cylinder_controls(4.0, 10.0, fabric("cotton").lam, 0.3, subdiv=2)
+    >>> rest.shape == posed.shape, round(float(np.ptp(posed[..., 1])), 3)
+    (True, 7.0)
+    >>> V, F = cylinder(4.0, 10.0, fabric("cotton").lam, 0.3, subdiv=2)
+    >>> bool(np.array_equal(mesh.evaluate(posed), V))
+    True
+    """
+    return _controls(
+        float(radius),
+        float(height),
+        float(fabric_lambda),
+        float(compression),
+        float(twist_deg),
+        float(axis_folds),
+        subdiv,
+    )
