@@ -55,6 +55,7 @@ def test_every_name_of_a_process_output_finds_its_garment(pantleg_outdir):
     assert recorded_dressing(usdgarment.pipeline.default_input()) is None
 
 
+@pytest.mark.slow
 def test_strokes_edited_after_process_do_not_change_the_bake(tmp_path):
     """The approved garment is baked, not the input's current strokes: the strokes moved
     by 1 cm (which gives another garment) still bake process's folds."""

@@ -240,6 +240,7 @@ def test_bad_input():
         df.gradient(np.full((1, 3), np.inf))
 
 
+@pytest.mark.slow
 def test_far_field_on_the_lattice_stays_accurate():
     """Samples far from the surface (computed on the 2-voxel lattice and interpolated in
     between, step 2) stay close to the exact distance, at the grid samples and in between."""

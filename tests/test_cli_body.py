@@ -67,6 +67,7 @@ def test_shirt_on_a_24_joint_mixamo_skeleton(tmp_path):
     assert all(p["penetrating_vertices"] == 0 for p in report["poses"])
 
 
+@pytest.mark.slow
 def test_mannequin_command(tmp_path, capsys):
     out = tmp_path / "body.usda"
     args = ["--height", "180", "--chest", "104", "--waist", "88", "--hips", "102"]

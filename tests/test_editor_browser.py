@@ -153,6 +153,7 @@ def test_the_templates_show(editor, tmp_path):
     assert src == "/template.svg" and b"BACK view" in session.template_svg
 
 
+@pytest.mark.slow
 def test_draw_move_delete_mirror_and_undo(editor):
     session, driver = editor
     _zoom_front(driver, session, (-40, 60), (40, 120))

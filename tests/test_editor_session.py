@@ -109,6 +109,7 @@ def test_outputs_are_served_only_by_the_names_a_run_listed(session):
     assert session.status() == {"state": "idle"}
 
 
+@pytest.mark.slow
 def test_a_failing_process_names_the_stroke_at_fault(session):
     seam = session.sheet.to_page(np.array([[-5.0, 100.0], [5.0, 90.0]]), "front").tolist()
     page = {

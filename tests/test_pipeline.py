@@ -170,6 +170,7 @@ def _same_files(outdir, again):
             assert a == b, rel
 
 
+@pytest.mark.slow
 def test_same_input_gives_byte_identical_files(outdir, tmp_path, monkeypatch):
     """Again with a new distance-field cache folder, and once more: the same bytes as the
     module's run. The bundled mannequin's field is shipped, so the folder stays empty."""
@@ -193,6 +194,7 @@ def test_cache_folder_from_the_environment(monkeypatch, tmp_path):
     assert cache_dir() == tmp_path / "xdg" / "usdgarment"
 
 
+@pytest.mark.slow
 def test_bake_and_assemble_equal_the_single_pass(outdir, tmp_path):
     frames = tmp_path / "frames"
     bake(EXAMPLE, frames, (1, 3), quiet=True)
@@ -222,6 +224,7 @@ def test_assemble_names_missing_frames(tmp_path):
         assemble(frames, quiet=True)
 
 
+@pytest.mark.slow
 def test_folds_options_reach_the_folds_the_report_and_bake(outdir, tmp_path):
     """``process(folds=...)`` (the CLI's --bend-spread, --exact-pass, ...) changes the posed
     folds, is recorded in report.json and garment.usda, and ``bake`` with the same options
@@ -273,6 +276,7 @@ def test_bad_folds_options_are_input_errors_before_any_work(tmp_path):
     assert not (tmp_path / "out").exists() and not (tmp_path / "frames").exists()
 
 
+@pytest.mark.slow
 def test_assemble_refuses_frames_baked_with_other_settings(tmp_path):
     """A farm folder where one frame was baked with other folds options: the clips would
     not be one shot, so assemble names the frame and the setting instead of joining them."""

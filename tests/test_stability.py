@@ -99,6 +99,7 @@ def test_bundled_strokes_lie_on_the_grid(skirt):
         assert np.abs(P - np.round(P, 3)).max() < 1e-5, s.prim
 
 
+@pytest.mark.slow
 def test_skirt_jittered_keeps_its_faces(skirt):
     base = _faces_per_panel(skirt.body.points, skirt.sketches[0], skirt.body.faces)
     points, sketch = perturbed(skirt, "jitter", seed=1)
