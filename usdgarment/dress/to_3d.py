@@ -63,7 +63,7 @@ def lift_control_grid(pattern: Pattern, uv: ArrayLike) -> NDArray[np.float64]:
     if Q.ndim < 1 or Q.shape[-1] != 2 or not np.isfinite(Q).all():
         raise ValueError(f"uv must be a finite (..., 2) array, got shape {Q.shape}")
     shape = Q.shape[:-1]
-    Q = Q.reshape(-1, 2).copy()
+    Q = Q.reshape(-1, 2)
     UV, F, V = pattern.UV, pattern.F, pattern.V
     tri, bary = locate_in_triangles(UV, F, Q)
     out = np.flatnonzero(tri < 0)

@@ -46,10 +46,15 @@ def _cylinder_layout(radius: float, height: float, lam: float, subdiv: int):
     rows = max(1, int(round(height / (2.0 * b))))
     phi = np.arange(2 * n) * (math.pi / n)
     y = np.linspace(0.0, height, 2 * rows + 1)
-    rest = _tube_points(np.full_like(y, radius), y, np.zeros_like(y), phi)
+    rest = _rest_rings(radius, y, phi)
     uv = np.stack(np.broadcast_arrays(radius * phi[None, :], y[:, None]), axis=-1)
     mesh = BucklingMesh(rest, uv, periodic=True, subdiv=subdiv)
     return mesh, n, rows, phi, y
+
+
+def _rest_rings(radius, y, phi) -> NDArray[np.float64]:
+    """(len(y), len(phi), 3) the tube's control rings at rest: radius, heights y, no turn."""
+    return _tube_points(np.full_like(y, radius), y, np.zeros_like(y), phi)
 
 
 def _tube_points(r, y, psi, phi) -> NDArray[np.float64]:
@@ -157,16 +162,18 @@ def cylinder(
     if not 0.0 <= axis_folds < 1.0:
         raise ValueError(f"axis_folds must be in [0, 1), got {axis_folds}")
     twist = _finite(twist_deg, "twist_deg")
-    mesh, _, posed = _controls(radius, height, lam, compression, twist, axis_folds, subdiv)
+    mesh, _, _, posed = _posed_controls(
+        radius, height, lam, compression, twist, axis_folds, subdiv
+    )
     V = mesh.evaluate(posed)
     return V, mesh.faces.copy()
 
 
-def _controls(radius, height, lam, compression, twist, axis_folds, subdiv):
+def _posed_controls(radius, height, lam, compression, twist, axis_folds, subdiv):
+    """The tube's buckling mesh, its rows' heights y and angles phi, the posed rings."""
     mesh, n, _, phi, y = _cylinder_layout(radius, height, lam, int(subdiv))
     r, yy, psi = _posed_rings(radius, height, y, n, compression, twist, axis_folds)
-    rest = _tube_points(np.full_like(y, radius), y, np.zeros_like(y), phi)
-    return mesh, rest, _tube_points(r, yy, psi, phi)
+    return mesh, y, phi, _tube_points(r, yy, psi, phi)
 
 
 def cylinder_controls(
@@ -201,8 +208,9 @@ def cylinder_controls(
     >>> bool(np.array_equal(mesh.evaluate(posed), V))
     True
     """
-    return _controls(
-        float(radius),
+    radius = float(radius)
+    mesh, y, phi, posed = _posed_controls(
+        radius,
         float(height),
         float(fabric_lambda),
         float(compression),
@@ -210,3 +218,4 @@ def cylinder_controls(
         float(axis_folds),
         subdiv,
     )
+    return mesh, _rest_rings(radius, y, phi), posed

@@ -23,7 +23,7 @@ import math
 
 import numpy as np
 
-from usdgarment.folds.cylinder import _cylinder_layout, _tube_points, cylinder
+from usdgarment.folds.cylinder import cylinder, cylinder_controls
 from usdgarment.folds.fabrics import fabric
 
 __all__ = ["COLOUR", "demo_meshes"]
@@ -101,8 +101,7 @@ def demo_meshes() -> list[tuple[str, np.ndarray, np.ndarray, tuple]]:
         out.append((name, V, F, ([(shown, F, COLOUR)], "top" if view == "top" else "front", size)))
         log.info("folds demo %s: %d vertices", name, len(V))
 
-    mesh, _, _, phi, y = _cylinder_layout(R, H, lam, 6)
-    rest = _tube_points(np.full_like(y, R), y, np.zeros_like(y), phi)
+    mesh, rest, _ = cylinder_controls(R, H, lam)
     frames = np.stack([mesh.evaluate(_bent_controls(rest, R, H, b)) for b in _BEND_STAGES])
     shown = [0, 3, 6]
     meshes = [
